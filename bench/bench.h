@@ -14,6 +14,7 @@ struct BenchRun {
     std::function<void()> step;           // one call of the measured work
     double flops = 0.0;                   // counted multiply-adds x 2 per call, 0 if not meaningful
     std::function<std::string()> extra;   // optional extra " key=value" fields, read after timing
+    std::function<void()> teardown;       // optional, runs once after timing
 };
 
 struct Benchmark {

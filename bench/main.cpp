@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
         const double median = us[us.size() / 2];
         const double gflops = run.flops > 0 ? run.flops / (median * 1e3) : 0.0;
         std::string extra = run.extra ? run.extra() : std::string();
+        if (run.teardown) run.teardown();
         std::printf("%s median_us=%.2f gflops=%.2f reps=%zu%s\n", b.name.c_str(), median, gflops,
                     us.size(), extra.c_str());
         std::fflush(stdout);

@@ -29,5 +29,7 @@ void gemm_tn_ref(int m, int n, int k, const float* A, int lda, const float* B, i
 
 // which kernel family gemm_* uses: "avx512", "avx2" or "portable"
 const char* gemm_kernel_name();
-// force a kernel family (for tests and benchmarks); returns false if this CPU lacks it
+// whether this CPU can run a kernel family ("avx512", "avx2", "portable")
+bool gemm_kernel_supported(const char* name);
+// force a kernel family for every later call (tests and benchmarks); false if unsupported
 bool gemm_force_kernel(const char* name);

@@ -1,0 +1,64 @@
+// gemm_* benchmarks: the three products of a dense layer at the network's shapes, with the
+// chosen fast kernel, and beside it each other kernel family and the reference loop.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/bench.h"
+#include "core/gemm.h"
+#include "core/rng.h"
+
+namespace {
+
+using GemmFn = void (*)(int, int, int, const float*, int, const float*, int, float*, int, bool);
+
+struct GemmShape {
+    const char* name;
+    GemmFn fast, ref;
+    int m, n, k;
+    bool a_transposed, b_transposed;
+};
+
+const GemmShape kShapes[] = {
+    {"gemm_nn_128x300x300", gemm_nn, gemm_nn_ref, 128, 300, 300, false, false},
+    {"gemm_nt_128x300x300", gemm_nt, gemm_nt_ref, 128, 300, 300, false, true},
+    {"gemm_tn_300x300x128", gemm_tn, gemm_tn_ref, 300, 300, 128, true, false},
+};
+
+// kernel = "" for the one gemm_* picks, a family name to force it, "ref" for the reference loop
+BenchRun gemm_run(const GemmShape& s, const std::string& kernel) {
+    struct Data {
+        std::vector<float> a, b, c;
+    };
+    auto d = std::make_shared<Data>();
+    Rng rng(7);
+    d->a.resize(size_t(s.m) * s.k);
+    d->b.resize(size_t(s.k) * s.n);
+    d->c.resize(size_t(s.m) * s.n);
+    for (float& x : d->a) x = rng.uniform(-1, 1);
+    for (float& x : d->b) x = rng.uniform(-1, 1);
+    const int lda = s.a_transposed ? s.m : s.k;
+    const int ldb = s.b_transposed ? s.k : s.n;
+    const GemmFn fn = kernel == "ref" ? s.ref : s.fast;
+    BenchRun run;
+    run.flops = 2.0 * s.m * s.n * s.k;
+    const std::string chosen = gemm_kernel_name();
+    if (!kernel.empty() && kernel != "ref") gemm_force_kernel(kernel.c_str());
+    run.step = [d, s, fn, lda, ldb] {
+        fn(s.m, s.n, s.k, d->a.data(), lda, d->b.data(), ldb, d->c.data(), s.n, false);
+    };
+    run.extra = [kernel] { return " kernel=" + (kernel.empty() ? std::string(gemm_kernel_name()) : kernel); };
+    run.teardown = [chosen] { gemm_force_kernel(chosen.c_str()); };
+    return run;
+}
+
+}  // namespace
+
+void add_core_benches(std::vector<Benchmark>& out) {
+    for (const GemmShape& s : kShapes) {
+        out.push_back({s.name, [s] { return gemm_run(s, ""); }});
+        for (const char* kernel : {"avx2", "portable", "ref"})
+            if (!std::string(kernel).compare("ref") || gemm_kernel_supported(kernel))
+                out.push_back({std::string(s.name) + "_" + kernel, [s, kernel] { return gemm_run(s, kernel); }});
+    }
+}

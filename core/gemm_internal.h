@@ -1,0 +1,31 @@
+// Internal to core/gemm*.cpp: the arguments of one blocked product and the per-ISA entry points.
+//
+// Every form is reduced to C (m x n) [+]= A (m x k) * B (k x n) with strided operands:
+// element (i, p) of A is a[i * a_rs + p * a_cs], element (p, j) of B is b[p * b_rs + j * b_cs].
+//   nn: a_rs = lda, a_cs = 1;   b_rs = ldb, b_cs = 1
+//   nt: a_rs = lda, a_cs = 1;   b_rs = 1,   b_cs = ldb   (B is packed into panels first)
+//   tn: a_rs = 1,   a_cs = lda; b_rs = ldb, b_cs = 1
+#pragma once
+
+struct GemmArgs {
+    int m, n, k;
+    const float* a;
+    int a_rs, a_cs;
+    const float* b;
+    int b_rs, b_cs;
+    float* c;   // (m x ldc)
+    int ldc;
+    bool accumulate;
+    float* a_pack;     // workspace for packed A panels: ceil(m / MR) * MR * k floats
+    float* b_pack;     // workspace for packed B panels when b_cs != 1: ceil(n / NR) * NR * k floats
+    int threads;       // OpenMP threads to use (1 = serial)
+};
+
+// register tile (MR rows x NR columns) of each kernel family, for sizing the pack workspaces
+constexpr int kGemmMrAvx512 = 12, kGemmNrAvx512 = 32;
+constexpr int kGemmMrAvx2 = 6, kGemmNrAvx2 = 16;
+constexpr int kGemmMrPortable = 4, kGemmNrPortable = 16;
+
+void gemm_blocked_avx512(const GemmArgs& g);
+void gemm_blocked_avx2(const GemmArgs& g);
+void gemm_blocked_portable(const GemmArgs& g);

@@ -1,0 +1,117 @@
+// Fast GEMM kernels (every family this CPU has) against the reference loops, on awkward shapes,
+// with padded leading dimensions and accumulation; the fast path gives the same bits for 1 and
+// 2 threads.
+#include "core/gemm.h"
+#include "core/rng.h"
+#include "tests/check.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace {
+
+using GemmFn = void (*)(int, int, int, const float*, int, const float*, int, float*, int, bool);
+
+struct Form {
+    const char* name;
+    GemmFn fast, ref;
+    bool a_transposed, b_transposed;
+};
+
+const Form kForms[] = {
+    {"nn", gemm_nn, gemm_nn_ref, false, false},
+    {"nt", gemm_nt, gemm_nt_ref, false, true},
+    {"tn", gemm_tn, gemm_tn_ref, true, false},
+};
+
+void fill(std::vector<float>& v, Rng& rng) {
+    for (float& x : v) x = rng.uniform(-1.0f, 1.0f);
+}
+
+// one product of the given form and shape, fast vs reference; returns the fast result
+std::vector<float> check_one(const Form& f, int m, int n, int k, bool accumulate, int pad, Rng& rng) {
+    // stored shapes: A is (m x k) or (k x m), B is (k x n) or (n x k); C is (m x n)
+    const int a_rows = f.a_transposed ? k : m, a_cols = f.a_transposed ? m : k;
+    const int b_rows = f.b_transposed ? n : k, b_cols = f.b_transposed ? k : n;
+    const int lda = a_cols + pad, ldb = b_cols + pad, ldc = n + pad;
+    std::vector<float> A(size_t(a_rows) * lda + 1), B(size_t(b_rows) * ldb + 1), C0(size_t(m) * ldc + 1);
+    fill(A, rng);
+    fill(B, rng);
+    fill(C0, rng);
+    std::vector<float> c_fast = C0, c_ref = C0;
+    f.fast(m, n, k, A.data(), lda, B.data(), ldb, c_fast.data(), ldc, accumulate);
+    f.ref(m, n, k, A.data(), lda, B.data(), ldb, c_ref.data(), ldc, accumulate);
+    // float rounding differs only in summation order: bound by k * eps * sum |a b| (+ |c|)
+    const double tol = 4.0 * (k + 2) * 1.2e-7 * (k + 1.0);
+    for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < n; ++j) CHECK_NEAR(c_fast[size_t(i) * ldc + j], c_ref[size_t(i) * ldc + j], tol);
+        // padding columns and the guard element are untouched
+        for (int j = n; j < ldc; ++j) CHECK(c_fast[size_t(i) * ldc + j] == C0[size_t(i) * ldc + j]);
+    }
+    CHECK(c_fast.back() == C0.back());
+    return c_fast;
+}
+
+}  // namespace
+
+int main() {
+    const int sizes[] = {1, 2, 7, 15, 16, 17, 33, 64, 300};
+    const char* kernels[] = {"portable", "avx2", "avx512"};
+    for (const char* kernel : kernels) {
+        if (!gemm_force_kernel(kernel)) {
+            std::printf("kernel %s: not supported on this CPU, skipped\n", kernel);
+            continue;
+        }
+        CHECK(std::strcmp(gemm_kernel_name(), kernel) == 0);
+        Rng rng(1);
+        int cases = 0;
+        for (const Form& f : kForms)
+            for (int m : sizes)
+                for (int n : sizes)
+                    for (int k : {1, 7, 33, 300}) {
+                        // all combinations for small m, n; a sample for large ones to stay fast
+                        if (m * n > 2000 && (m + n + k) % 3 != 0) continue;
+                        const bool accumulate = (m + n + k) % 2 == 0;
+                        check_one(f, m, n, k, accumulate, (m * 7 + n) % 3, rng);
+                        ++cases;
+                    }
+        // the benchmark shapes, and a long k that spans several k blocks
+        for (const Form& f : kForms) {
+            check_one(f, 128, 300, 300, false, 0, rng);
+            check_one(f, 128, 300, 300, true, 0, rng);
+            check_one(f, 37, 45, 1000, true, 1, rng);
+            check_one(f, 1280, 300, 40, false, 0, rng);
+            cases += 4;
+        }
+        // k = 0 zeroes C (or leaves it when accumulating)
+        {
+            std::vector<float> c(6, 5.0f);
+            gemm_nn(2, 3, 0, nullptr, 1, nullptr, 3, c.data(), 3, false);
+            for (float x : c) CHECK(x == 0.0f);
+            c.assign(6, 5.0f);
+            gemm_nt(2, 3, 0, nullptr, 1, nullptr, 1, c.data(), 3, true);
+            for (float x : c) CHECK(x == 5.0f);
+        }
+#ifdef _OPENMP
+        // same bits with 1 and 2 threads, on shapes large enough to be split
+        for (const Form& f : kForms)
+            for (int m : {128, 300, 1280}) {
+                Rng r1(42), r2(42);
+                omp_set_num_threads(1);
+                const std::vector<float> one = check_one(f, m, 300, 300, true, 0, r1);
+                omp_set_num_threads(2);
+                const std::vector<float> two = check_one(f, m, 300, 300, true, 0, r2);
+                CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)) == 0);
+                ++cases;
+            }
+        omp_set_num_threads(1);
+#endif
+        std::printf("kernel %s: %d cases match the reference\n", kernel, cases);
+    }
+    return 0;
+}
