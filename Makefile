@@ -23,7 +23,7 @@ else
   BUILD    := build/full
   LIBDIR   := lib
   BINDIR   := bin
-  LAYERS   := core nn gp diffusion rl env
+  LAYERS   := core nn gp diffusion env rl
   CXXFLAGS := $(CXXSTD) $(WARN) -O3 -g -fopenmp $(INCLUDES)
   LDLIBS   := -lmujoco -fopenmp -lm
 endif
