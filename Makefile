@@ -8,7 +8,7 @@
 # binary each, apps/*.cpp one program each in bin/, bench/*.cpp together make bin/bench.
 
 CXX      ?= g++
-CXXSTD   := -std=c++17 -ffp-contract=off
+CXXSTD   := -std=c++17 -ffp-contract=off -fno-math-errno
 WARN     := -Wall -Wextra -Wno-unused-parameter
 INCLUDES := -I.
 

@@ -1,0 +1,145 @@
+#include "nn/activation.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "nn/vector_clones.h"
+
+namespace {
+
+// e^x for x in [-87, 20], branch free so loops over it vectorize: x = k ln2 + r with
+// |r| <= ln2 / 2, e^r by its Taylor series to r^7 (truncation below 6e-9 relative), times 2^k
+// built in the exponent bits. ln2 is split so that k * ln2_hi is exact for |k| < 256.
+inline float exp_bounded(float x) {
+    const float log2e = 1.44269504088896341f;
+    const float ln2_hi = 0.693145751953125f;
+    const float ln2_lo = 1.428606765330187e-06f;
+    const float kf = x * log2e;
+    const int k = int(kf + (kf >= 0.0f ? 0.5f : -0.5f));
+    const float r = (x - float(k) * ln2_hi) - float(k) * ln2_lo;
+    float p = 1.0f / 5040.0f;
+    p = p * r + 1.0f / 720.0f;
+    p = p * r + 1.0f / 120.0f;
+    p = p * r + 1.0f / 24.0f;
+    p = p * r + 1.0f / 6.0f;
+    p = p * r + 0.5f;
+    p = p * r + 1.0f;
+    p = p * r + 1.0f;
+    const int32_t bits = (k + 127) << 23;
+    float scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
+
+// softplus threshold: above it softplus(x) = x and Mish(x) = x (torch's default)
+constexpr float kMishThreshold = 20.0f;
+// below it e^x would leave the normal floats; Mish is within 1e-35 of 0 there
+constexpr float kMishLow = -87.0f;
+
+// Mish works on blocks whose clamped inputs are staged in a small buffer: clamping in the same
+// loop as the arithmetic lets gcc fold the constant bounds into separate branches, and a loop
+// with branches around float operations (which may trap) is not vectorized.
+constexpr int kMishBlock = 256;
+
+// c (n) = x (n) clamped to [kMishLow, kMishThreshold]; NaN becomes kMishLow, so the exponential
+// always gets a number (the forward result still carries the NaN through x)
+void mish_clamp(const float* x, float* c, int n) {
+    for (int i = 0; i < n; ++i) {
+        const float v = x[i];
+        c[i] = v > kMishLow ? (v < kMishThreshold ? v : kMishThreshold) : kMishLow;
+    }
+}
+
+}  // namespace
+
+const char* activation_name(Activation a) {
+    switch (a) {
+        case Activation::none: return "none";
+        case Activation::relu: return "relu";
+        case Activation::tanh: return "tanh";
+        case Activation::mish: return "mish";
+    }
+    return "unknown";
+}
+
+bool activation_needs_input(Activation a) { return a == Activation::mish; }
+
+void activation_forward(Activation a, const float* x, float* y, int n) {
+    switch (a) {
+        case Activation::none:
+            if (y != x) std::memmove(y, x, size_t(n) * sizeof(float));
+            break;
+        case Activation::relu: relu_forward(x, y, n); break;
+        case Activation::tanh: tanh_forward(x, y, n); break;
+        case Activation::mish: mish_forward(x, y, n); break;
+    }
+}
+
+void activation_backward(Activation a, const float* x, const float* y, const float* dy,
+                         float* dx, int n) {
+    switch (a) {
+        case Activation::none:
+            if (dx != dy) std::memmove(dx, dy, size_t(n) * sizeof(float));
+            break;
+        case Activation::relu: relu_backward(y, dy, dx, n); break;
+        case Activation::tanh: tanh_backward(y, dy, dx, n); break;
+        case Activation::mish: mish_backward(x, dy, dx, n); break;
+    }
+}
+
+void relu_forward(const float* x, float* y, int n) {
+    for (int i = 0; i < n; ++i) y[i] = x[i] > 0.0f ? x[i] : 0.0f;
+}
+
+void relu_backward(const float* y, const float* dy, float* dx, int n) {
+    for (int i = 0; i < n; ++i) {
+        const float g = dy[i];   // read unconditionally so the loop vectorizes
+        dx[i] = y[i] > 0.0f ? g : 0.0f;
+    }
+}
+
+void tanh_forward(const float* x, float* y, int n) {
+    for (int i = 0; i < n; ++i) y[i] = std::tanh(x[i]);
+}
+
+void tanh_backward(const float* y, const float* dy, float* dx, int n) {
+    for (int i = 0; i < n; ++i) dx[i] = dy[i] * (1.0f - y[i] * y[i]);
+}
+
+NN_VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
+    // per block: clamp x to [kMishLow, kMishThreshold], then y = x t with t = tanh(softplus)
+    // at the clamped x; above the threshold t is exactly 1, so y = x there, and below kMishLow
+    // y = kMishLow t, within 1e-35 of 0
+    float c[kMishBlock];   // (block) clamped inputs
+    for (int i0 = 0; i0 < n; i0 += kMishBlock) {
+        const int len = n - i0 < kMishBlock ? n - i0 : kMishBlock;
+        mish_clamp(x + i0, c, len);
+        for (int j = 0; j < len; ++j) {
+            const float v = x[i0 + j];
+            const float e = exp_bounded(c[j]);
+            const float w = e * (e + 2.0f);
+            const float t = w / (w + 2.0f);
+            y[i0 + j] = (v < c[j] ? c[j] : v) * t;
+        }
+    }
+}
+
+NN_VECTOR_CLONES void mish_backward(const float* x, const float* dy, float* dx, int n) {
+    // Mish'(x) = t + x sigmoid(x) (1 - t^2) with t = w / (w + 2), sigmoid = e / (1 + e) and
+    // 1 - t^2 = 4 (e + 1)^2 / (w + 2)^2, so Mish'(x) = t + x 4 e (e + 1) / (w + 2)^2 (one
+    // division); evaluated at the clamped x, the slope is exactly 1 above the threshold
+    float c[kMishBlock];   // (block) clamped inputs
+    for (int i0 = 0; i0 < n; i0 += kMishBlock) {
+        const int len = n - i0 < kMishBlock ? n - i0 : kMishBlock;
+        mish_clamp(x + i0, c, len);
+        for (int j = 0; j < len; ++j) {
+            const float e = exp_bounded(c[j]);
+            const float w = e * (e + 2.0f);
+            const float inv = 1.0f / (w + 2.0f);
+            const float t = w * inv;
+            const float slope = t + c[j] * (4.0f * e * (e + 1.0f)) * (inv * inv);
+            dx[i0 + j] = dy[i0 + j] * slope;
+        }
+    }
+}
