@@ -6,8 +6,9 @@
 //              payload byte count u64, payload bytes,
 //   CRC-32 (IEEE) u32 of every byte before it.
 // Loading checks the magic, version, every length against the bytes that remain, dims against
-// the payload size, and the checksum, so a truncated or corrupted file fails with a clear error
-// and never allocates more than the file holds. Writing goes to PATH.tmp, then renames, so a
+// the payload size, unique names, and the checksum, so a truncated or corrupted file fails with a
+// clear error (e.g. "weights.bin: truncated at byte 1234 (entry 'actor/l0/W' wants 4800 bytes,
+// 120 remain)") and never allocates more than the file holds. Writing goes to PATH.tmp, then renames, so a
 // kill never leaves a broken file at PATH.
 //
 //   TensorFileWriter w;
@@ -62,6 +63,7 @@ public:
 
 private:
     std::vector<TensorEntry> entries_;
+    std::string source_;   // the path given to load, to prefix errors ("" after parse)
 };
 
 // CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) of size bytes, continuing from crc
