@@ -83,6 +83,9 @@ public:
     // what a top-down picture shows (walls, chasms, blocks now, starts, evaluation goal)
     virtual TaskMap map() const = 0;
 
+    // the distance that decides success and reward, in the current state
+    virtual double goal_distance() const = 0;
+
     // the physics, for tools and tests
     const mjModel* model() const { return physics_.model(); }
     mjData* data() const { return physics_.data(); }
@@ -94,7 +97,6 @@ protected:
     virtual void begin_episode(bool eval) = 0;           // start qpos/qvel and desired_, after mj_resetData
     virtual void simulate(const double* action) = 0;     // one env step of physics; action (action_dim), clipped
     virtual void observe() = 0;                          // obs_ and achieved_ from the current state
-    virtual double goal_distance() const = 0;            // the distance that decides success and reward
 
     Physics physics_;
     TaskInfo info_;

@@ -1,0 +1,347 @@
+#include "rl/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "core/tensor_file.h"
+#include "rl/hiro_manager.h"
+
+namespace {
+
+constexpr int64_t kCheckpointFormat = 1;
+
+double now_seconds() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double norm_diff(const float* a, const float* b, int n) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+        const double d = double(a[i]) - b[i];
+        s += d * d;
+    }
+    return std::sqrt(s);
+}
+
+FILE* open_csv(const std::string& path, const char* mode) {
+    FILE* f = std::fopen(path.c_str(), mode);
+    if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+    return f;
+}
+
+// the byte length of a file, -1 if absent
+int64_t file_size(const std::string& path) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0 ? int64_t(st.st_size) : -1;
+}
+
+// the seed of evaluation episode `episode` of evaluation `index`
+uint64_t eval_seed(uint64_t run_seed, int64_t index, int episode) {
+    Rng r(run_seed ^ 0x6576616c5f736565ULL, uint64_t(index) * 100003ULL + uint64_t(episode));
+    return r.next_u64();
+}
+
+}  // namespace
+
+std::unique_ptr<HighLevel> make_high_level(const HrlShape& shape, const TrainConfig& config,
+                                           const Td3& controller, Rng* rng) {
+    if (config.method == "hiro") return std::make_unique<HiroManager>(shape, config, controller, rng);
+    throw std::runtime_error("unknown method '" + config.method + "'");
+}
+
+Trainer::Trainer(const TrainConfig& config)
+    : config_(config),
+      task_(make_task(config.task)),
+      eval_task_(make_task(config.task)),
+      shape_(make_hrl_shape(*task_, config)),
+      rng_(config.seed) {
+    // networks: controller first, then the manager, from one stream split off the run's seed
+    Rng init = rng_.split();
+    controller_ = std::make_unique<Controller>(shape_, config.low, config.intrinsic_scale, &init);
+    manager_ = make_high_level(shape_, config, controller_->td3(), &init);
+    low_buffer_ = std::make_unique<LowReplayBuffer>(int(config.low.buffer), shape_.state_dim,
+                                                    shape_.subgoal_dim, shape_.action_dim);
+    high_buffer_ = std::make_unique<HighReplayBuffer>(int(config.high.buffer), shape_.state_dim,
+                                                      shape_.goal_dim, shape_.subgoal_dim,
+                                                      shape_.action_dim, shape_.c);
+    const size_t S = size_t(shape_.state_dim), G = size_t(shape_.subgoal_dim), A = size_t(shape_.action_dim);
+    obs_.resize(S), obs2_.resize(S), ag_.resize(G), ag2_.resize(G);
+    subgoal_.resize(G), next_subgoal_.resize(G), action_.resize(A);
+    low_in_.resize(S), low_in2_.resize(S), high_in_.resize(size_t(shape_.high_input_dim()));
+    seg_states_.resize(size_t(shape_.c) * S), seg_actions_.resize(size_t(shape_.c) * A);
+    seg_start_.resize(S), seg_subgoal_.resize(G);
+    next_eval_ = config.eval_every;
+    next_checkpoint_ = config.checkpoint_every;
+    next_log_ = config.log_every;
+    progress_.total = config.steps;
+}
+
+Trainer::~Trainer() {
+    if (eval_csv_) std::fclose(eval_csv_);
+    if (train_csv_) std::fclose(train_csv_);
+}
+
+double Trainer::wall_seconds() const { return wall_before_ + (now_seconds() - t_start_); }
+
+void Trainer::start(const std::string& folder) {
+    folder_ = folder;
+    t_start_ = now_seconds();
+    eval_csv_ = open_csv(folder + "/eval.csv", "w");
+    std::fprintf(eval_csv_, "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds\n");
+    std::fflush(eval_csv_);
+    train_csv_ = open_csv(folder + "/train.csv", "w");
+    std::fprintf(train_csv_,
+                 "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
+                 "high_mean_q,high_relabeled_changed,steps_per_s,wall_seconds\n");
+    std::fflush(train_csv_);
+    log_start_wall_ = 0;
+}
+
+void Trainer::resume(const std::string& folder) {
+    folder_ = folder;
+    const std::string path = folder + "/checkpoint.bin";
+    TensorFile f;
+    std::string error;
+    if (!f.load(path, &error)) throw std::runtime_error(error);
+    const auto fail = [&](const std::string& what) { throw std::runtime_error(path + ": " + what); };
+    int64_t format = 0;
+    if (!f.read_i64("meta/format", &format, {1}, &error)) fail(error);
+    if (format != kCheckpointFormat) fail("checkpoint format " + std::to_string(format) + " is not supported");
+    const TensorEntry* cfg = f.find("meta/config");
+    if (!cfg) fail("no meta/config entry");
+    TrainConfig saved;
+    if (!parse_train_config_text(std::string(cfg->bytes.begin(), cfg->bytes.end()), path, saved, &error)) fail(error);
+    // everything but the step budget and the thread count must match the checkpoint
+    saved.steps = config_.steps;
+    saved.threads = config_.threads;
+    if (train_config_text(saved) != train_config_text(config_))
+        fail("was written by a different configuration than " + folder + "/config.txt");
+    int64_t counters[8];
+    if (!f.read_i64("trainer/counters", counters, {8}, &error)) fail(error);
+    total_steps_ = counters[0], episodes_ = counters[1], evals_done_ = counters[2];
+    next_eval_ = counters[3], next_checkpoint_ = counters[4], next_log_ = counters[5];
+    log_start_step_ = counters[6];
+    high_sum_.relabeled_changed = int(counters[7]);
+    double sums[9];
+    if (!f.read_f64("trainer/sums", sums, {9}, &error)) fail(error);
+    wall_before_ = sums[0], log_start_wall_ = sums[1];
+    low_sum_.critic_loss = sums[2], low_sum_.actor_loss = sums[3], low_sum_.mean_q = sums[4];
+    high_sum_.critic_loss = sums[5], high_sum_.actor_loss = sums[6], high_sum_.mean_q = sums[7];
+    low_sum_.iterations = int(sums[8]);
+    int64_t high_iterations = 0;
+    if (!f.read_i64("trainer/high_iterations", &high_iterations, {1}, &error)) fail(error);
+    high_sum_.iterations = int(high_iterations);
+    RngState st;
+    if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
+    rng_.set_state(st);
+    int64_t csv_bytes[2];
+    if (!f.read_i64("trainer/csv_bytes", csv_bytes, {2}, &error)) fail(error);
+    if (!controller_->td3().load(f, "low", &error) || !manager_->load(f, "high", &error) ||
+        !low_buffer_->load(f, "replay/low", &error) || !high_buffer_->load(f, "replay/high", &error))
+        fail(error);
+    // drop CSV rows written after the checkpoint, then append
+    const std::string eval_path = folder + "/eval.csv", train_path = folder + "/train.csv";
+    if (file_size(eval_path) < csv_bytes[0] || file_size(train_path) < csv_bytes[1])
+        fail("eval.csv or train.csv is shorter than when the checkpoint was written");
+    if (truncate(eval_path.c_str(), csv_bytes[0]) != 0 || truncate(train_path.c_str(), csv_bytes[1]) != 0)
+        fail(std::string("cannot truncate the CSV files: ") + std::strerror(errno));
+    eval_csv_ = open_csv(eval_path, "a");
+    train_csv_ = open_csv(train_path, "a");
+    t_start_ = now_seconds();
+}
+
+void Trainer::save_checkpoint() {
+    TensorFileWriter w;
+    const int64_t format = kCheckpointFormat;
+    w.add_i64("meta/format", &format, {1});
+    const std::string cfg = train_config_text(config_);
+    w.add_bytes("meta/config", cfg.data(), cfg.size());
+    const int64_t counters[8] = {total_steps_, episodes_,     evals_done_,     next_eval_,
+                                 next_checkpoint_, next_log_, log_start_step_, high_sum_.relabeled_changed};
+    w.add_i64("trainer/counters", counters, {8});
+    const double sums[9] = {wall_seconds(),         log_start_wall_,       low_sum_.critic_loss,
+                            low_sum_.actor_loss,    low_sum_.mean_q,       high_sum_.critic_loss,
+                            high_sum_.actor_loss,   high_sum_.mean_q,      double(low_sum_.iterations)};
+    w.add_f64("trainer/sums", sums, {9});
+    const int64_t high_iterations = high_sum_.iterations;
+    w.add_i64("trainer/high_iterations", &high_iterations, {1});
+    const RngState st = rng_.state();
+    w.add_bytes("trainer/rng", &st, sizeof st);
+    std::fflush(eval_csv_);
+    std::fflush(train_csv_);
+    const int64_t csv_bytes[2] = {file_size(folder_ + "/eval.csv"), file_size(folder_ + "/train.csv")};
+    w.add_i64("trainer/csv_bytes", csv_bytes, {2});
+    controller_->td3().save(&w, "low");
+    manager_->save(&w, "high");
+    low_buffer_->save(&w, "replay/low");
+    high_buffer_->save(&w, "replay/high");
+    std::string error;
+    if (!w.write(folder_ + "/checkpoint.bin", &error)) throw std::runtime_error(error);
+}
+
+void Trainer::run(const std::function<void(const TrainProgress&)>& progress) {
+    while (total_steps_ < config_.steps) {
+        run_episode();
+        progress_.step = total_steps_;
+        if (progress) progress(progress_);
+    }
+    save_checkpoint();
+}
+
+void Trainer::run_episode() {
+    const int S = shape_.state_dim, G = shape_.subgoal_dim, A = shape_.action_dim, c = shape_.c;
+    Task& task = *task_;
+    task.reset(rng_.next_u64(), /*eval=*/false);
+    const float* goal = task.desired_goal();
+    std::copy(task.observation(), task.observation() + S, obs_.begin());
+    std::copy(task.achieved_goal(), task.achieved_goal() + G, ag_.begin());
+    const auto propose = [&](const float* obs) {
+        copy_zeroed(obs, S, shape_.manager_zeroed_index, high_in_.data());
+        std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
+        manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
+        std::copy(obs, obs + S, seg_start_.begin());
+        std::copy(subgoal_.begin(), subgoal_.end(), seg_subgoal_.begin());
+    };
+    propose(obs_.data());
+    double segment_reward = 0;
+    int k = 0, t = 0;
+    for (bool done = false; !done;) {
+        controller_->act(obs_.data(), subgoal_.data(), /*explore=*/true, &rng_, action_.data());
+        const StepResult r = task.step(action_.data());
+        done = r.done;
+        ++t;
+        ++total_steps_;
+        std::copy(task.observation(), task.observation() + S, obs2_.begin());
+        std::copy(task.achieved_goal(), task.achieved_goal() + G, ag2_.begin());
+        controller_->next_subgoal(ag_.data(), subgoal_.data(), ag2_.data(), next_subgoal_.data());
+        const float intrinsic = controller_->intrinsic_reward(ag_.data(), subgoal_.data(), ag2_.data(), action_.data());
+        std::copy(obs_.begin(), obs_.end(), seg_states_.begin() + size_t(k) * S);
+        std::copy(action_.begin(), action_.end(), seg_actions_.begin() + size_t(k) * A);
+        ++k;
+        segment_reward += r.reward;
+        const bool segment_end = t % c == 0 || done;
+        copy_zeroed(obs_.data(), S, shape_.zeroed_index, low_in_.data());
+        copy_zeroed(obs2_.data(), S, shape_.zeroed_index, low_in2_.data());
+        low_buffer_->add(low_in_.data(), subgoal_.data(), action_.data(), intrinsic, low_in2_.data(),
+                         next_subgoal_.data(), segment_end);
+        std::swap(obs_, obs2_);
+        std::swap(ag_, ag2_);
+        std::swap(subgoal_, next_subgoal_);
+        if (segment_end) {
+            // episodes end on multiples of c (checked by make_hrl_shape), so segments are full
+            high_buffer_->add(seg_start_.data(), goal, seg_subgoal_.data(),
+                              float(config_.high_reward_scale * segment_reward), obs_.data(), done,
+                              seg_states_.data(), seg_actions_.data());
+            k = 0;
+            segment_reward = 0;
+            if (!done) propose(obs_.data());
+        }
+    }
+    ++episodes_;
+    train_at_episode_end(t);
+    if (total_steps_ >= next_log_) {
+        write_train_row();
+        while (next_log_ <= total_steps_) next_log_ += config_.log_every;
+    }
+    if (total_steps_ >= next_eval_) {
+        progress_.last_eval = evaluate(evals_done_);
+        progress_.has_eval = true;
+        write_eval_row(progress_.last_eval);
+        ++evals_done_;
+        while (next_eval_ <= total_steps_) next_eval_ += config_.eval_every;
+    }
+    if (total_steps_ >= next_checkpoint_ && total_steps_ < config_.steps) {
+        while (next_checkpoint_ <= total_steps_) next_checkpoint_ += config_.checkpoint_every;
+        save_checkpoint();
+    }
+}
+
+void Trainer::train_at_episode_end(int episode_steps) {
+    const int low_iters = config_.low_iterations > 0 ? int(config_.low_iterations) : episode_steps;
+    const int high_iters = config_.high_iterations > 0 ? int(config_.high_iterations) : (episode_steps + 9) / 10;
+    const LowStats lo = controller_->train(*low_buffer_, low_iters, &rng_);
+    const HighStats hi = manager_->train(*high_buffer_, controller_->td3(), high_iters, &rng_);
+    low_sum_.critic_loss += lo.critic_loss, low_sum_.actor_loss += lo.actor_loss, low_sum_.mean_q += lo.mean_q;
+    low_sum_.iterations += lo.iterations;
+    high_sum_.critic_loss += hi.critic_loss, high_sum_.actor_loss += hi.actor_loss, high_sum_.mean_q += hi.mean_q;
+    high_sum_.iterations += hi.iterations;
+    high_sum_.relabeled_changed += hi.relabeled_changed;
+}
+
+void Trainer::write_train_row() {
+    const double wall = wall_seconds();
+    const double lo_n = std::max(1, low_sum_.iterations), hi_n = std::max(1, high_sum_.iterations);
+    const double rate = wall > log_start_wall_ ? double(total_steps_ - log_start_step_) / (wall - log_start_wall_) : 0;
+    std::fprintf(train_csv_, "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.1f,%.1f\n", (long long)total_steps_,
+                 (long long)episodes_, low_sum_.critic_loss / lo_n, low_sum_.actor_loss / lo_n,
+                 low_sum_.mean_q / lo_n, high_sum_.critic_loss / hi_n, high_sum_.actor_loss / hi_n,
+                 high_sum_.mean_q / hi_n, high_sum_.relabeled_changed, rate, wall);
+    std::fflush(train_csv_);
+    low_sum_ = LowStats();
+    high_sum_ = HighStats();
+    log_start_step_ = total_steps_;
+    log_start_wall_ = wall;
+}
+
+void Trainer::write_eval_row(const EvalResult& r) {
+    std::fprintf(eval_csv_, "%lld,%.6g,%.6g,%.6g,%.6g,%.1f\n", (long long)total_steps_, r.success_rate,
+                 r.mean_return, r.mean_final_distance, r.reachability, wall_seconds());
+    std::fflush(eval_csv_);
+}
+
+EvalResult Trainer::evaluate(int64_t index) {
+    const int S = shape_.state_dim, G = shape_.subgoal_dim, c = shape_.c;
+    Task& task = *eval_task_;
+    Rng unused(0);   // proposals and actions without exploration draw nothing
+    std::vector<float>& obs = obs2_;
+    std::vector<float>& ag = ag2_;
+    std::vector<float> target(G), subgoal(G), next(G), action(shape_.action_dim);
+    EvalResult out;
+    double reach_sum = 0;
+    int64_t reach_n = 0;
+    for (int e = 0; e < config_.eval_episodes; ++e) {
+        task.reset(eval_seed(config_.seed, index, e), /*eval=*/true);
+        const float* goal = task.desired_goal();
+        const auto propose = [&] {
+            copy_zeroed(task.observation(), S, shape_.manager_zeroed_index, high_in_.data());
+            std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
+            manager_->propose(high_in_.data(), /*explore=*/false, &unused, subgoal.data());
+            // where the subgoal asks the low level to be after c steps
+            for (int g = 0; g < G; ++g)
+                target[size_t(g)] = shape_.relative ? task.achieved_goal()[g] + subgoal[size_t(g)] : subgoal[size_t(g)];
+        };
+        propose();
+        bool success = false;
+        double ret = 0;
+        for (int t = 1;; ++t) {
+            std::copy(task.observation(), task.observation() + S, obs.begin());
+            std::copy(task.achieved_goal(), task.achieved_goal() + G, ag.begin());
+            controller_->act(obs.data(), subgoal.data(), /*explore=*/false, &unused, action.data());
+            const StepResult r = task.step(action.data());
+            success |= r.success;
+            ret += r.reward;
+            controller_->next_subgoal(ag.data(), subgoal.data(), task.achieved_goal(), next.data());
+            std::swap(subgoal, next);
+            if (t % c == 0) {
+                reach_sum += norm_diff(target.data(), task.achieved_goal(), G);
+                ++reach_n;
+                if (!r.done) propose();
+            }
+            if (r.done) break;
+        }
+        out.success_rate += success ? 1.0 : 0.0;
+        out.mean_return += ret;
+        out.mean_final_distance += task.goal_distance();
+    }
+    const double n = config_.eval_episodes;
+    out.success_rate /= n;
+    out.mean_return /= n;
+    out.mean_final_distance /= n;
+    out.reachability = reach_n > 0 ? reach_sum / double(reach_n) : 0.0;
+    return out;
+}

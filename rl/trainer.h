@@ -1,0 +1,109 @@
+// The training loop of the two-level agent (spec algorithm.md §1) and its run folder.
+//
+// Episodes run with exploration; at each episode end the controller trains `episode steps`
+// iterations and the manager ceil(episode steps / 10); every eval_every steps (at the next
+// episode end) eval_episodes episodes run on the task's evaluation goal without noise. The run
+// folder gets
+//   config.txt   the resolved configuration (written by the caller, see apps/train.cpp)
+//   eval.csv     step, success_rate, mean_return, mean_final_distance, reachability, wall_seconds
+//   train.csv    step, episodes, low/high critic loss, actor loss, mean Q, steps_per_s, wall_seconds
+//   checkpoint.bin  everything needed to continue bit for bit (networks, optimiser moments,
+//                replay buffers, random streams, counters, the CSV lengths)
+// Checkpoints are written at episode ends (every checkpoint_every steps, and at the end), to a
+// temporary file renamed into place, so a kill leaves the previous one intact. A run resumed
+// from a checkpoint writes the same eval.csv rows (wall_seconds aside) as one never stopped.
+//
+//   Trainer trainer(config);                       // throws std::runtime_error on bad config
+//   trainer.start(folder);                         // or trainer.resume(folder)
+//   trainer.run([](const TrainProgress& p) { ... });
+#pragma once
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "env/task.h"
+#include "rl/controller.h"
+#include "rl/high_level.h"
+#include "rl/hrl_shape.h"
+#include "rl/replay_buffer.h"
+#include "rl/train_config.h"
+
+struct EvalResult {
+    double success_rate = 0;
+    double mean_return = 0;
+    double mean_final_distance = 0;
+    double reachability = 0;   // mean ||subgoal target - achieved goal c steps later||
+};
+
+struct TrainProgress {
+    int64_t step = 0;
+    int64_t total = 0;
+    bool has_eval = false;
+    EvalResult last_eval;
+};
+
+class Trainer {
+public:
+    explicit Trainer(const TrainConfig& config);
+    ~Trainer();
+
+    // a fresh run in folder (which holds config.txt): writes the CSV headers
+    void start(const std::string& folder);
+    // continues the run in folder from its checkpoint.bin; throws std::runtime_error if the
+    // checkpoint is missing, corrupt or from another configuration
+    void resume(const std::string& folder);
+    // trains until config.steps env steps; progress is called after every episode
+    void run(const std::function<void(const TrainProgress&)>& progress);
+
+    // eval_episodes episodes on the evaluation goal, seeded by index (no training state changes)
+    EvalResult evaluate(int64_t index);
+
+    int64_t steps_done() const { return total_steps_; }
+    const HrlShape& shape() const { return shape_; }
+
+private:
+    void run_episode();
+    void train_at_episode_end(int episode_steps);
+    void write_eval_row(const EvalResult& r);
+    void write_train_row();
+    void save_checkpoint();
+    double wall_seconds() const;
+
+    TrainConfig config_;
+    std::string folder_;
+    std::unique_ptr<Task> task_, eval_task_;
+    HrlShape shape_;
+    Rng rng_;
+    std::unique_ptr<Controller> controller_;
+    std::unique_ptr<HighLevel> manager_;
+    std::unique_ptr<LowReplayBuffer> low_buffer_;
+    std::unique_ptr<HighReplayBuffer> high_buffer_;
+
+    // counters (checkpointed)
+    int64_t total_steps_ = 0, episodes_ = 0, evals_done_ = 0;
+    int64_t next_eval_ = 0, next_checkpoint_ = 0, next_log_ = 0;
+    double wall_before_ = 0;   // wall seconds of earlier sessions of this run
+    // train.csv accumulators since the last row (checkpointed)
+    LowStats low_sum_;
+    HighStats high_sum_;
+    int64_t log_start_step_ = 0;
+    double log_start_wall_ = 0;
+
+    TrainProgress progress_;
+    double t_start_ = 0;
+    FILE* eval_csv_ = nullptr;
+    FILE* train_csv_ = nullptr;
+
+    // episode buffers (sized once)
+    std::vector<float> obs_, obs2_, ag_, ag2_, subgoal_, next_subgoal_, action_;
+    std::vector<float> low_in_, low_in2_, high_in_;
+    std::vector<float> seg_states_, seg_actions_, seg_start_, seg_subgoal_;
+};
+
+// a new high level for config.method
+std::unique_ptr<HighLevel> make_high_level(const HrlShape& shape, const TrainConfig& config,
+                                           const Td3& controller, Rng* rng);

@@ -1,0 +1,114 @@
+// Kill-and-resume equals uninterrupted: a short PointMaze run (small networks so the test is
+// quick) is stopped by --steps and resumed, and killed with SIGKILL after its first checkpoint
+// and resumed; both give the eval.csv of the uninterrupted run (wall_seconds aside) and the
+// same train.csv rows (timing columns aside). Also the run-folder refusals.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+#include "tests/check.h"
+
+namespace {
+
+const std::string kBase = "bin/train --env PointMaze --seed 3 --low-hidden 32 --high-hidden 32 "
+                          "--eval-every 500 --eval-episodes 2 --checkpoint-every 500 --log-every 500 ";
+
+int run(const std::string& cmd) {
+    const int status = std::system((cmd + " >/dev/null 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// the CSV without its last n_drop columns (the timing ones)
+std::string without_last_columns(const std::string& csv, int n_drop) {
+    std::istringstream in(csv);
+    std::string line, out;
+    while (std::getline(in, line)) {
+        for (int k = 0; k < n_drop; ++k) {
+            const size_t comma = line.rfind(',');
+            CHECK(comma != std::string::npos);
+            line.erase(comma);
+        }
+        out += line + "\n";
+    }
+    return out;
+}
+
+bool exists(const std::string& path) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0;
+}
+
+void check_same_run(const std::string& a, const std::string& b) {
+    const std::string eval_a = without_last_columns(read_file(a + "/eval.csv"), 1);
+    const std::string eval_b = without_last_columns(read_file(b + "/eval.csv"), 1);
+    std::printf("eval rows of %s:\n%s", a.c_str(), eval_a.c_str());
+    CHECK(eval_a.size() > 60);
+    CHECK(eval_a == eval_b);
+    CHECK(without_last_columns(read_file(a + "/train.csv"), 2) == without_last_columns(read_file(b + "/train.csv"), 2));
+}
+
+}  // namespace
+
+int main() {
+    char tmpl[] = "/tmp/hidi_resume_XXXXXX";
+    CHECK(mkdtemp(tmpl) != nullptr);
+    const std::string dir = tmpl;
+    const std::string full = dir + "/full", stopped = dir + "/stopped", killed = dir + "/killed";
+
+    CHECK(run(kBase + "--steps 3000 --out " + full) == 0);
+
+    // stopped by its step budget at 1500, resumed to 3000
+    CHECK(run(kBase + "--steps 1500 --out " + stopped) == 0);
+    CHECK(run("bin/train --resume " + stopped + " --steps 3000") == 0);
+    check_same_run(full, stopped);
+
+    // killed at some point after its first checkpoint, resumed
+    const pid_t pid = fork();
+    CHECK(pid >= 0);
+    if (pid == 0) {
+        const std::string cmd = kBase + "--steps 3000 --out " + killed + " >/dev/null 2>&1";
+        execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    while (!exists(killed + "/checkpoint.bin")) usleep(2000);
+    usleep(300000);
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    CHECK(run("bin/train --resume " + killed) == 0);
+    check_same_run(full, killed);
+
+    // refusals: a folder holding a run, a resume that changes the config, a corrupt checkpoint
+    CHECK(run(kBase + "--steps 1000 --out " + full) == 2);
+    CHECK(run("bin/train --resume " + full + " --seed 4") == 2);
+    CHECK(run("bin/train --resume " + dir + "/absent") == 2);
+    {
+        std::fstream f(stopped + "/checkpoint.bin", std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(100);
+        f.put('\x5a');
+    }
+    CHECK(run("bin/train --resume " + stopped + " --steps 4000") == 2);
+    CHECK(run(kBase + "--steps 1000 --force --out " + stopped) == 0);
+    CHECK(run("bin/train --steps 0") == 2);
+    CHECK(run("bin/train --no-such-flag 1") == 2);
+    CHECK(run("bin/train --env NoSuchTask") == 2);
+
+    CHECK(std::system(("rm -rf " + dir).c_str()) == 0);
+    std::printf("resume ok\n");
+    return 0;
+}
