@@ -3,6 +3,7 @@
 // replaces the global operator new to count them.
 #include "env/task.h"
 #include "core/rng.h"
+#include "tests/alloc_counter.h"
 #include "tests/check.h"
 
 #include <cstdio>
@@ -10,17 +11,6 @@
 #include <new>
 #include <vector>
 
-namespace {
-long allocations = 0;
-}
-
-void* operator new(std::size_t size) {
-    ++allocations;
-    if (void* p = std::malloc(size ? size : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 int main() {
     std::vector<TaskConfig> configs;
@@ -47,7 +37,7 @@ int main() {
         TaskState state;
         task->save_state(&state);   // sizes the state's buffers once
 
-        const long before = allocations;
+        const long before = allocation_count();
         task->reset(3, false);
         for (int s = 0; s < steps; ++s) {
             if (task->step(&actions[size_t(s) * info.action_dim]).done) task->reset(uint64_t(s), true);
@@ -55,9 +45,9 @@ int main() {
         }
         task->restore_state(state);
         task->step(&actions[0]);
-        if (allocations != before) {
+        if (allocation_count() != before) {
             std::fprintf(stderr, "%s: %ld allocations in reset/step/save/restore\n", info.name.c_str(),
-                         allocations - before);
+                         allocation_count() - before);
             return 1;
         }
     }

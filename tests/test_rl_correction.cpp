@@ -22,19 +22,9 @@
 #include "core/rng.h"
 #include "rl/hiro_correction.h"
 #include "rl/td3.h"
+#include "tests/alloc_counter.h"
 #include "tests/check.h"
 
-namespace {
-long allocations = 0;
-}
-
-void* operator new(std::size_t size) {
-    ++allocations;
-    if (void* p = std::malloc(size ? size : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -314,10 +304,10 @@ void full_size_case(const std::vector<int>& goal_index, int chunk_rows) {
             for (int k = 2; k < K; ++k) CHECK(std::fabs(candidates[size_t((b * K + k) * G + 2)]) <= 0.5f);
 
     // a second call allocates nothing
-    const long before = allocations;
+    const long before = allocation_count();
     correction.relabel(controller, seg.subgoal.data(), seg.next_state.data(), seg.states.data(),
                        seg.actions.data(), B, &draws, relabeled.data(), chosen.data());
-    CHECK(allocations == before);
+    CHECK(allocation_count() == before);
 }
 
 }  // namespace

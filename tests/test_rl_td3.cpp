@@ -7,12 +7,9 @@
 //     by PyTorch (tests/data/make_td3_golden.py wrote tests/data/td3_golden.bin);
 // (1) and (2) run with every GEMM kernel family the CPU supports;
 // (3) determinism, no allocation in update / act / the critic pieces (this binary counts
-//     operator new), a checkpoint that continues bit for bit, and a mismatched checkpoint that
+//     operator new, tests/alloc_counter.h), a checkpoint that continues bit for bit, and a mismatched checkpoint that
 //     is refused with a message, changing nothing.
 
-// gcc 12 inlines the counting operator new / delete below into std::vector and then reports
-// them as a mismatched pair (a false positive): silenced for this file only
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 #include <algorithm>
 #include <cmath>
@@ -27,20 +24,9 @@
 #include "core/rng.h"
 #include "core/tensor_file.h"
 #include "rl/td3.h"
+#include "tests/alloc_counter.h"
 #include "tests/check.h"
 
-// allocations counted over the whole binary: update, act and the critic pieces make none
-namespace {
-long allocations = 0;
-}
-
-void* operator new(std::size_t size) {
-    ++allocations;
-    if (void* p = std::malloc(size ? size : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -498,14 +484,14 @@ void determinism_and_checkpoints() {
     // after the first calls sized every buffer, no allocation
     {
         std::vector<float> a(8 * 3), q1(8), q2(8), da(8 * 3), dq(8, 1.0f);
-        const long before = allocations;
+        const long before = allocation_count();
         p.update(batch.view(8), &noise_a);
         p.act(batch.x.data(), 8, a.data());
         p.critic().q_values(batch.x.data(), batch.a.data(), 8, q1.data(), q2.data());
         p.critic().action_gradient(1, dq.data(), da.data());
         p.critic().update(batch.x.data(), batch.a.data(), batch.r.data(), batch.x2.data(),
                           batch.done.data(), a.data(), 8);
-        CHECK(allocations == before);
+        CHECK(allocation_count() == before);
         q.update(batch.view(8), &noise_b);
         q.act(batch.x.data(), 8, a.data());
         q.critic().q_values(batch.x.data(), batch.a.data(), 8, q1.data(), q2.data());
