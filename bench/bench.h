@@ -24,4 +24,7 @@ struct Benchmark {
 
 void add_core_benches(std::vector<Benchmark>& out);   // bench/bench_core.cpp: gemm_*
 void add_nn_benches(std::vector<Benchmark>& out);     // bench/bench_nn.cpp: mlp_*
+void add_gp_benches(std::vector<Benchmark>& out);     // bench/bench_gp.cpp: sgpr_*
+void add_diffusion_benches(std::vector<Benchmark>& out);   // bench/bench_diffusion.cpp: diffusion_*
 void add_env_benches(std::vector<Benchmark>& out);    // bench/bench_env.cpp: env_step_*
+void add_rl_benches(std::vector<Benchmark>& out);     // bench/bench_rl.cpp: td3_update_*, hiro_correction_*

@@ -86,7 +86,10 @@ int main(int argc, char** argv) {
     std::vector<Benchmark> all;
     add_core_benches(all);
     add_nn_benches(all);
+    add_gp_benches(all);
+    add_diffusion_benches(all);
     add_env_benches(all);
+    add_rl_benches(all);
 
     for (const std::string& p : patterns) {
         bool any = false;

@@ -4,22 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
-// hot kernels compiled for x86-64-v4 (AVX-512), v3 (AVX2 + FMA) and baseline, the best picked
-// at load time; the inlined kernels they call are compiled into each copy. Every multiply-add is
-// an explicit std::fma (correctly rounded on every path: one instruction on v3/v4, glibc's exact
-// software fma on baseline CPUs), so all copies give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define CHOL_VECTOR_CLONES \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define CHOL_VECTOR_CLONES
-#endif
-#define CHOL_INLINE_KERNEL __attribute__((always_inline)) inline
+#include "core/vector_clones.h"
+
+// hot kernels are compiled per x86-64 level (core/vector_clones.h); every multiply-add is an
+// explicit std::fma, so all copies give the same bits
 
 namespace {
 
 // sum_k a[k] b[k] over n terms in a fixed order: 8 interleaved partial sums combined pairwise
-CHOL_INLINE_KERNEL double dot(const double* a, const double* b, int n) {
+INLINE_KERNEL double dot(const double* a, const double* b, int n) {
     double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     int k = 0;
     for (; k + 8 <= n; k += 8)
@@ -33,7 +26,7 @@ CHOL_INLINE_KERNEL double dot(const double* a, const double* b, int n) {
 // the terms removed one fma at a time in increasing k. B and X point at column c0 of row 0 and
 // may be the same matrix (in place, scale 1).
 template <int R, int W>
-CHOL_INLINE_KERNEL void forward_block(const double* L, int ldl, int i0, double scale,
+INLINE_KERNEL void forward_block(const double* L, int ldl, int i0, double scale,
                                       const double* B, int ldb, double* X, int ldx) {
     double acc[R][W];
     for (int r = 0; r < R; ++r)
@@ -62,7 +55,7 @@ CHOL_INLINE_KERNEL void forward_block(const double* L, int ldl, int i0, double s
 
 // all rows of L X = scale B for W columns
 template <int W>
-CHOL_INLINE_KERNEL void forward_columns(const double* L, int n, int ldl, double scale,
+INLINE_KERNEL void forward_columns(const double* L, int n, int ldl, double scale,
                                         const double* B, int ldb, double* X, int ldx) {
     int i = 0;
     for (; i + 4 <= n; i += 4) forward_block<4, W>(L, ldl, i, scale, B, ldb, X, ldx);
@@ -70,7 +63,7 @@ CHOL_INLINE_KERNEL void forward_columns(const double* L, int n, int ldl, double 
 }
 
 // every column of L X = scale B: panels of 32 columns (the register block), then 8, then 1
-CHOL_INLINE_KERNEL void forward_all(const double* L, int n, int ldl, double scale,
+INLINE_KERNEL void forward_all(const double* L, int n, int ldl, double scale,
                                     const double* B, int ldb, double* X, int m, int ldx) {
     int c = 0;
     for (; c + 32 <= m; c += 32) forward_columns<32>(L, n, ldl, scale, B + c, ldb, X + c, ldx);
@@ -82,7 +75,7 @@ CHOL_INLINE_KERNEL void forward_all(const double* L, int n, int ldl, double scal
 // already solved: X[i][c] = (B[i][c] - sum_{k>i} L[k][i] X[k][c]) * (1 / L[i][i]), the sum taken
 // in decreasing k.
 template <int R, int W>
-CHOL_INLINE_KERNEL void backward_block(const double* L, int n, int ldl, int i1, double* B,
+INLINE_KERNEL void backward_block(const double* L, int n, int ldl, int i1, double* B,
                                        int ldb) {
     const int i0 = i1 - R + 1;
     double acc[R][W];
@@ -111,7 +104,7 @@ CHOL_INLINE_KERNEL void backward_block(const double* L, int n, int ldl, int i1, 
 }
 
 template <int W>
-CHOL_INLINE_KERNEL void backward_columns(const double* L, int n, int ldl, double* B, int ldb) {
+INLINE_KERNEL void backward_columns(const double* L, int n, int ldl, double* B, int ldb) {
     int i = n - 1;
     for (; i - 3 >= 0; i -= 4) backward_block<4, W>(L, n, ldl, i, B, ldb);
     for (; i >= 0; --i) backward_block<1, W>(L, n, ldl, i, B, ldb);
@@ -119,22 +112,30 @@ CHOL_INLINE_KERNEL void backward_columns(const double* L, int n, int ldl, double
 
 }  // namespace
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 int chol_factor(double* A, int n, int lda, double* pivot) {
-    for (int i = 0; i < n; ++i) {
-        double* Li = A + i * lda;
-        // off-diagonal entries of row i
-        for (int j = 0; j < i; ++j) {
-            const double* Lj = A + j * lda;
-            Li[j] = (Li[j] - dot(Li, Lj, j)) / Lj[j];
-        }
-        // pivot
-        const double d = Li[i] - dot(Li, Li, i);
+    // right-looking: once column j of L is final it is mirrored into row j of the strict upper
+    // triangle, so removing its outer product from the trailing rows reads it contiguously
+    for (int j = 0; j < n; ++j) {
+        double* Aj = A + j * lda;
+        const double d = Aj[j];
         if (!(d > 0.0)) {
             if (pivot) *pivot = d;
-            return i;
+            return j;
         }
-        Li[i] = std::sqrt(d);
+        const double ljj = std::sqrt(d);
+        Aj[j] = ljj;
+        const double inv = 1.0 / ljj;
+        for (int i = j + 1; i < n; ++i) {
+            A[i * lda + j] *= inv;
+            Aj[i] = A[i * lda + j];
+        }
+        // A[i][k] -= L[i][j] L[k][j] for j < k <= i
+        for (int i = j + 1; i < n; ++i) {
+            double* Ai = A + i * lda;
+            const double lij = -Ai[j];
+            for (int k = j + 1; k <= i; ++k) Ai[k] = std::fma(lij, Aj[k], Ai[k]);
+        }
     }
     return -1;
 }
@@ -184,7 +185,7 @@ bool chol_factor_jitter(const double* A, int n, int lda, double* L, int ldl, dou
     return false;
 }
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 void tri_solve_l(const double* L, int n, int ldl, double* x) {
     for (int i = 0; i < n; ++i) {
         const double* Li = L + i * ldl;
@@ -192,7 +193,7 @@ void tri_solve_l(const double* L, int n, int ldl, double* x) {
     }
 }
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 void tri_solve_lt(const double* L, int n, int ldl, double* x) {
     // column-oriented: once x[i] is final, remove its share from the rows above
     for (int i = n - 1; i >= 0; --i) {
@@ -208,18 +209,18 @@ void chol_solve(const double* L, int n, int ldl, double* x) {
     tri_solve_lt(L, n, ldl, x);
 }
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 void tri_solve_l_mat(const double* L, int n, int ldl, double* B, int m, int ldb) {
     forward_all(L, n, ldl, 1.0, B, ldb, B, m, ldb);
 }
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 void tri_solve_l_mat_from(const double* L, int n, int ldl, double scale, const double* B,
                           int ldb, double* X, int m, int ldx) {
     forward_all(L, n, ldl, scale, B, ldb, X, m, ldx);
 }
 
-CHOL_VECTOR_CLONES
+VECTOR_CLONES
 void tri_solve_lt_mat(const double* L, int n, int ldl, double* B, int m, int ldb) {
     int c = 0;
     for (; c + 32 <= m; c += 32) backward_columns<32>(L, n, ldl, B + c, ldb);

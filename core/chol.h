@@ -1,15 +1,16 @@
 // Dense double-precision Cholesky factorisation, triangular solves and log-determinant.
 //
 // Matrices are row-major with a leading dimension (row stride) ld >= cols: element (i, j) of A
-// is A[i * lda + j]. A factor L is lower triangular and only its lower triangle (with the
-// diagonal) is read or written; the strict upper triangle of its storage is left untouched.
+// is A[i * lda + j]. A factor L is lower triangular: the solves read only its lower triangle
+// (with the diagonal); the factorisation reads only the lower triangle of A and leaves L^T in
+// the strict upper triangle (its workspace).
 //
-//   chol_factor(A, n, n);                    // A (n x n) now holds L in its lower triangle
+//   chol_factor(A, n, n);                    // A (n x n) now holds L below, L^T above
 //   chol_solve(A, n, n, x);                  // x := A^-1 x
 //   CholJitterInfo info;
 //   if (!chol_factor_jitter(K, n, n, L, n, 1e-8, 1e-2, &info, &err)) ...   // K untouched
 //
-// The solves allocate nothing. The factor and the matrix solves (many right-hand sides) are the
+// Nothing here allocates. The factor and the matrix solves (many right-hand sides) are the
 // hot kernels of the sparse GP and are compiled for x86-64-v4 (AVX-512), v3 (AVX2 + FMA) and
 // baseline (picked when the program loads); each element is computed by the same correctly
 // rounded fused multiply-adds in the same order on every path, so the results agree bit for bit
@@ -19,9 +20,9 @@
 #include <string>
 
 // Factors the symmetric positive-definite A (n x n, lda) in place: its lower triangle becomes L
-// with A = L L^T (only the lower triangle of A is read). Returns -1 on success, otherwise the
-// row of the first pivot that is not positive (rows before it hold their factor) and its value
-// in *pivot when pivot is non-null.
+// with A = L L^T and its strict upper triangle L^T (only the lower triangle of A is read).
+// Returns -1 on success, otherwise the index of the first pivot that is not positive (columns
+// before it hold their factor) and its value in *pivot when pivot is non-null.
 int chol_factor(double* A, int n, int lda, double* pivot = nullptr);
 
 // what chol_factor_jitter did
@@ -33,9 +34,10 @@ struct CholJitterInfo {
 };
 
 // L (n x n, ldl) := chol(A + jitter I) for jitter = jitter_start, 10 jitter_start, ... while
-// jitter <= jitter_max (jitter_start > 0), stopping at the first success. A (n x n, lda) is not
-// modified (only its lower triangle is read). On failure returns false with *error naming the
-// failed pivot, its value and the last jitter; info (optional) is filled either way.
+// jitter <= jitter_max (jitter_start > 0), stopping at the first success (L^T above, as for
+// chol_factor). A (n x n, lda) is not modified (only its lower triangle is read). On failure
+// returns false with *error naming the failed pivot, its value and the last jitter; info
+// (optional) is filled either way.
 bool chol_factor_jitter(const double* A, int n, int lda, double* L, int ldl, double jitter_start,
                         double jitter_max, CholJitterInfo* info, std::string* error);
 

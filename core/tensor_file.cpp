@@ -165,7 +165,8 @@ bool write_all(int fd, const uint8_t* data, size_t size) {
 // flushes the directory holding path so the rename itself is durable (best effort)
 void sync_parent_dir(const std::string& path) {
     const size_t slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+    const std::string dir =
+        slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
     const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd < 0) return;
     ::fsync(fd);
@@ -218,8 +219,9 @@ void TensorFileWriter::add_i64(const std::string& name, const int64_t* data,
 
 void TensorFileWriter::add_bytes(const std::string& name, const void* data, size_t size) {
     const uint8_t* p = static_cast<const uint8_t*>(data);
-    entries_.push_back(make_entry(name, DType::u8, {uint64_t(size)},
-                                  size ? std::vector<uint8_t>(p, p + size) : std::vector<uint8_t>()));
+    std::vector<uint8_t> bytes;
+    if (size) bytes.assign(p, p + size);
+    entries_.push_back(make_entry(name, DType::u8, {uint64_t(size)}, std::move(bytes)));
 }
 
 std::vector<uint8_t> TensorFileWriter::serialize() const {

@@ -8,8 +8,8 @@
 // Loading checks the magic, version, every length against the bytes that remain, dims against
 // the payload size, unique names, and the checksum, so a truncated or corrupted file fails with a
 // clear error (e.g. "weights.bin: truncated at byte 1234 (entry 'actor/l0/W' wants 4800 bytes,
-// 120 remain)") and never allocates more than the file holds. Writing goes to PATH.tmp, then renames, so a
-// kill never leaves a broken file at PATH.
+// 120 remain)") and never allocates more than the file holds. Writing goes to PATH.tmp, flushes
+// it to disk, then renames, so a kill never leaves a broken file at PATH.
 //
 //   TensorFileWriter w;
 //   w.add_f32("actor/l0/W", W, {300, 32});

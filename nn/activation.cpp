@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "nn/vector_clones.h"
+#include "core/vector_clones.h"
 
 namespace {
 
@@ -107,7 +107,7 @@ void tanh_backward(const float* y, const float* dy, float* dx, int n) {
     for (int i = 0; i < n; ++i) dx[i] = dy[i] * (1.0f - y[i] * y[i]);
 }
 
-NN_VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
+VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
     // per block: clamp x to [kMishLow, kMishThreshold], then y = x t with t = tanh(softplus)
     // at the clamped x; above the threshold t is exactly 1, so y = x there, and below kMishLow
     // y = kMishLow t, within 1e-35 of 0
@@ -125,7 +125,7 @@ NN_VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
     }
 }
 
-NN_VECTOR_CLONES void mish_backward(const float* x, const float* dy, float* dx, int n) {
+VECTOR_CLONES void mish_backward(const float* x, const float* dy, float* dx, int n) {
     // Mish'(x) = t + x sigmoid(x) (1 - t^2) with t = w / (w + 2), sigmoid = e / (1 + e) and
     // 1 - t^2 = 4 (e + 1)^2 / (w + 2)^2, so Mish'(x) = t + x 4 e (e + 1) / (w + 2)^2 (one
     // division); evaluated at the clamped x, the slope is exactly 1 above the threshold

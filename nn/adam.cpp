@@ -3,7 +3,7 @@
 #include <cassert>
 #include <cmath>
 
-#include "nn/vector_clones.h"
+#include "core/vector_clones.h"
 
 namespace {
 
@@ -15,7 +15,7 @@ struct AdamFactors {
 
 // the update of p (n) from g (n) and the moments m, v (n), in torch's operand order
 // (add with alpha, addcmul, addcdiv)
-NN_VECTOR_CLONES void adam_update(const AdamFactors& f, const float* g, float* p, float* m,
+VECTOR_CLONES void adam_update(const AdamFactors& f, const float* g, float* p, float* m,
                                   float* v, int n) {
     for (int i = 0; i < n; ++i) {
         const float grad = g[i] + f.weight_decay * p[i];

@@ -13,7 +13,7 @@
 namespace {
 
 // A (n x n, lda) = G G^T / n + 0.5 I with G standard normal: symmetric positive definite.
-// The strict upper triangle of the storage is filled with NaN: the factor must never read it.
+// The strict upper triangle and the padding are NaN: the factor must never read them.
 std::vector<double> random_spd(int n, int lda, Rng& rng) {
     std::vector<double> G(size_t(n) * n), A(size_t(n) * lda, std::nan(""));
     for (double& g : G) g = rng.normal_double();
@@ -74,12 +74,15 @@ void check_factor_and_solves(int n, Rng& rng) {
     CHECK(chol_factor(L.data(), n, lda, &pivot) == -1);
     const double scale = max_abs_lower(A, n, lda);
 
-    // reconstruction, and the strict upper triangle left alone
+    // reconstruction from the lower triangle; L^T in the strict upper triangle
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             if (j <= i) CHECK_NEAR(llt(L, lda, i, j), A[i * lda + j], 1e-13 * n * scale);
-            else CHECK(std::isnan(L[i * lda + j]));
+            else CHECK(L[i * lda + j] == L[j * lda + i]);
         }
+    // padding columns beyond n are untouched
+    for (int i = 0; i < n; ++i)
+        for (int j = n; j < lda; ++j) CHECK(std::isnan(L[i * lda + j]));
 
     // vector solves: residuals of L y = b, L^T z = b and A x = b
     std::vector<double> b(n), y(n), z(n), x(n);
@@ -127,6 +130,19 @@ void check_factor_and_solves(int n, Rng& rng) {
                 CHECK_NEAR(Y[i * ldb + c], colt[i], 1e-12 * n * std::fmax(1.0, std::fabs(colt[i])));
             }
         }
+        // out of place with a scale: the same bits as scaling a copy and solving it in place
+        {
+            std::vector<double> S = B, O(B.size(), -3.0);
+            for (int i = 0; i < n; ++i)
+                for (int c = 0; c < m; ++c) S[i * ldb + c] *= 0.75;
+            tri_solve_l_mat(L.data(), n, lda, S.data(), m, ldb);
+            const int ldo = m + 1;
+            O.assign(size_t(n) * ldo, -3.0);
+            tri_solve_l_mat_from(L.data(), n, lda, 0.75, B.data(), ldb, O.data(), m, ldo);
+            for (int i = 0; i < n; ++i)
+                for (int c = 0; c < ldo; ++c)
+                    CHECK(O[i * ldo + c] == (c < m ? S[i * ldb + c] : -3.0));
+        }
         // padding columns beyond m are untouched
         for (int i = 0; i < n; ++i)
             for (int c = m; c < ldb; ++c) {
@@ -150,7 +166,7 @@ int main() {
     {
         double a[4] = {4, -1, 2, 10};
         CHECK(chol_factor(a, 2, 2) == -1);
-        CHECK(a[0] == 2.0 && a[2] == 1.0 && a[3] == 3.0 && a[1] == -1.0);
+        CHECK(a[0] == 2.0 && a[2] == 1.0 && a[3] == 3.0 && a[1] == 1.0);
         CHECK_NEAR(chol_logdet(a, 2, 2), std::log(36.0), 1e-15);
         double x[2] = {8, 22};   // A [1, 2]^T
         chol_solve(a, 2, 2, x);
