@@ -17,7 +17,7 @@ ifeq ($(EMBED),1)
   LIBDIR   := lib/embed
   BINDIR   := bin/embed
   LAYERS   := core nn gp diffusion
-  CXXFLAGS := $(CXXSTD) $(WARN) -Os -fno-exceptions -fno-rtti $(INCLUDES) -DHIDI_EMBED=1
+  CXXFLAGS := $(CXXSTD) $(WARN) -Wno-unknown-pragmas -Os -fno-exceptions -fno-rtti $(INCLUDES) -DHIDI_EMBED=1
   LDLIBS   := -lm
 else
   BUILD    := build/full

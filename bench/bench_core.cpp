@@ -1,5 +1,7 @@
 // gemm_* benchmarks: the three products of a dense layer at the network's shapes, with the
-// chosen fast kernel, and beside it each other kernel family and the reference loop.
+// chosen fast kernel, and beside it each other kernel family and the reference loop. Besides
+// the three 128 x 300 x 300 products: a batch-1 denoiser layer, a HIRO-correction chunk, and the
+// forward and input gradient of the 8-output action layer.
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +25,10 @@ const GemmShape kShapes[] = {
     {"gemm_nn_128x300x300", gemm_nn, gemm_nn_ref, 128, 300, 300, false, false},
     {"gemm_nt_128x300x300", gemm_nt, gemm_nt_ref, 128, 300, 300, false, true},
     {"gemm_tn_300x300x128", gemm_tn, gemm_tn_ref, 300, 300, 128, true, false},
+    {"gemm_nt_1x256x256", gemm_nt, gemm_nt_ref, 1, 256, 256, false, true},
+    {"gemm_nt_512x300x300", gemm_nt, gemm_nt_ref, 512, 300, 300, false, true},
+    {"gemm_nt_128x8x300", gemm_nt, gemm_nt_ref, 128, 8, 300, false, true},
+    {"gemm_nn_128x300x8", gemm_nn, gemm_nn_ref, 128, 300, 8, false, false},
 };
 
 // kernel = "" for the one gemm_* picks, a family name to force it, "ref" for the reference loop

@@ -31,12 +31,12 @@ GemmKernel& active_kernel() {
     return kernel;
 }
 
-// register tile of a kernel family: rows (MR) and columns (NR)
-void tile_shape(GemmKernel kernel, int* mr, int* nr) {
+// columns of a packed B panel (the register tile's NR) of a kernel family
+int panel_width(GemmKernel kernel) {
     switch (kernel) {
-        case GemmKernel::avx512: *mr = kGemmMrAvx512, *nr = kGemmNrAvx512; break;
-        case GemmKernel::avx2: *mr = kGemmMrAvx2, *nr = kGemmNrAvx2; break;
-        default: *mr = kGemmMrPortable, *nr = kGemmNrPortable; break;
+        case GemmKernel::avx512: return kGemmNrAvx512;
+        case GemmKernel::avx2: return kGemmNrAvx2;
+        default: return kGemmNrPortable;
     }
 }
 
@@ -55,19 +55,17 @@ int threads_for(int m, int n, int k) {
 
 void run(GemmArgs g) {
     const GemmKernel kernel = active_kernel();
-    // the pack workspaces grow to the largest product seen by this thread, then are reused
-    thread_local std::vector<float> a_pack, b_pack;
-    int mr, nr;
-    tile_shape(kernel, &mr, &nr);
-    const size_t a_need = size_t((g.m + mr - 1) / mr) * mr * size_t(g.k);
-    if (a_pack.size() < a_need) a_pack.resize(a_need);
-    g.a_pack = a_pack.data();
+    g.threads = threads_for(g.m, g.n, g.k);
+    // the pack workspace grows to the largest need seen by this thread, then is reused: one
+    // (k x NR) panel when serial, every panel of B when threaded
+    thread_local std::vector<float> b_pack;
     if (g.b_cs != 1) {
-        const size_t b_need = size_t((g.n + nr - 1) / nr) * nr * size_t(g.k);
-        if (b_pack.size() < b_need) b_pack.resize(b_need);
+        const int nr = panel_width(kernel);
+        const size_t panels = g.threads > 1 ? size_t((g.n + nr - 1) / nr) : 1;
+        const size_t need = panels * nr * size_t(g.k > 0 ? g.k : 0);
+        if (b_pack.size() < need) b_pack.resize(need);
         g.b_pack = b_pack.data();
     }
-    g.threads = threads_for(g.m, g.n, g.k);
     switch (kernel) {
 #if defined(__x86_64__)
         case GemmKernel::avx512: gemm_blocked_avx512(g); break;
@@ -81,17 +79,17 @@ void run(GemmArgs g) {
 
 void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, lda, 1, B, ldb, 1, C, ldc, accumulate, nullptr, nullptr, 1});
+    run(GemmArgs{m, n, k, A, lda, 1, B, ldb, 1, C, ldc, accumulate, nullptr, 1});
 }
 
 void gemm_nt(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, lda, 1, B, 1, ldb, C, ldc, accumulate, nullptr, nullptr, 1});
+    run(GemmArgs{m, n, k, A, lda, 1, B, 1, ldb, C, ldc, accumulate, nullptr, 1});
 }
 
 void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, nullptr, 1});
+    run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, 1});
 }
 
 const char* gemm_kernel_name() {

@@ -8,8 +8,11 @@
 //   gemm_tn: C (m x n) = A^T * B, A (k x m), B (k x n)  backward: dW += dy^T x uses gemm_tn
 //
 // gemm_* picks the fastest kernel for this CPU (AVX-512, AVX2 or portable), detected at run time,
-// and splits large outputs over OpenMP threads by output tile; each tile is computed by one
-// thread in a fixed order, so results are the same bit for bit for any thread count.
+// and splits large outputs over OpenMP threads by output tile. Within one kernel family every
+// element of C is computed the same way whatever the shape around it: the sum over p in
+// increasing order, one multiply-add per term (fused in the AVX families), in k blocks whose size
+// depends on k alone, the blocks added to C in order. So a row computed alone has the same bits
+// as the same row inside a batch, at any position, with any padding and any thread count.
 // gemm_*_ref are the plain reference loops the fast kernels are tested against.
 #pragma once
 

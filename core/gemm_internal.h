@@ -5,6 +5,8 @@
 //   nn: a_rs = lda, a_cs = 1;   b_rs = ldb, b_cs = 1
 //   nt: a_rs = lda, a_cs = 1;   b_rs = 1,   b_cs = ldb   (B is packed into panels first)
 //   tn: a_rs = 1,   a_cs = lda; b_rs = ldb, b_cs = 1
+// A is always read in place (one of its strides is 1); B is read in place when b_cs == 1 and
+// packed by transposition when b_rs == 1.
 #pragma once
 
 struct GemmArgs {
@@ -16,12 +18,12 @@ struct GemmArgs {
     float* c;   // (m x ldc)
     int ldc;
     bool accumulate;
-    float* a_pack;     // workspace for packed A panels: ceil(m / MR) * MR * k floats
-    float* b_pack;     // workspace for packed B panels when b_cs != 1: ceil(n / NR) * NR * k floats
+    float* b_pack;     // workspace for packed B panels when b_cs != 1: NR * k floats when serial,
+                       // ceil(n / NR) * NR * k when threaded
     int threads;       // OpenMP threads to use (1 = serial)
 };
 
-// register tile (MR rows x NR columns) of each kernel family, for sizing the pack workspaces
+// register tile (MR rows x NR columns) of each kernel family; NR sizes the pack workspace
 constexpr int kGemmMrAvx512 = 12, kGemmNrAvx512 = 32;
 constexpr int kGemmMrAvx2 = 6, kGemmNrAvx2 = 16;
 constexpr int kGemmMrPortable = 4, kGemmNrPortable = 16;

@@ -6,21 +6,38 @@ namespace {
 
 struct PortableKernel {
     static constexpr int MR = kGemmMrPortable, NR = kGemmNrPortable;
-    static void run(int mr, int nr, int kc, const float* a, const float* b, int b_rs, float* c,
-                    int ldc, bool accumulate) {
+
+    // C (mr x nr) [+]= A (mr x kc) B (kc x nr), nr == NR unless kEdge
+    template <ALayout L, bool kEdge>
+    static void tile(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
+                     float* c, int ldc, bool accumulate) {
         float acc[MR][NR] = {};
         for (int p = 0; p < kc; ++p) {
             const float* bp = b + p * b_rs;
             float bv[NR];
-            for (int j = 0; j < NR; ++j) bv[j] = j < nr ? bp[j] : 0.0f;
+            for (int j = 0; j < NR; ++j) bv[j] = !kEdge || j < nr ? bp[j] : 0.0f;
             for (int r = 0; r < MR; ++r) {
-                const float av = a[p * MR + r];   // packed, zero past mr
+                // rows past mr are computed from zero and never stored
+                const float av = r >= mr ? 0.0f : L == ALayout::rows ? a[r * lda + p] : a[p * lda + r];
                 for (int j = 0; j < NR; ++j) acc[r][j] += av * bv[j];
             }
         }
         for (int r = 0; r < mr; ++r)
             for (int j = 0; j < nr; ++j)
                 c[r * ldc + j] = accumulate ? c[r * ldc + j] + acc[r][j] : acc[r][j];
+    }
+
+    template <ALayout L>
+    static void run(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
+                    float* c, int ldc, bool accumulate) {
+        if (nr == NR) tile<L, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+        else tile<L, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+    }
+
+    // dst (k x NR) = transpose of b's rows 0 .. nr - 1 (each k long, stride ldb)
+    static void pack_b(const float* b, int ldb, int k, int nr, float* dst) {
+        for (int j = 0; j < nr; ++j)
+            for (int p = 0; p < k; ++p) dst[p * NR + j] = b[size_t(j) * ldb + p];
     }
 };
 

@@ -1,6 +1,8 @@
 // Fast GEMM kernels (every family this CPU has) against the reference loops, on awkward shapes,
-// with padded leading dimensions and accumulation; the fast path gives the same bits for 1 and
-// 2 threads.
+// with padded leading dimensions and accumulation. Within a family every element must come out
+// with the same bits however the product is cut: a block of rows and columns computed alone
+// (m = 1, 2, 13 or 128, any n, any offset, padded or not) equals the same block of the whole
+// product, and 1 and 2 threads agree.
 #include "core/gemm.h"
 #include "core/rng.h"
 #include "tests/check.h"
@@ -57,6 +59,86 @@ std::vector<float> check_one(const Form& f, int m, int n, int k, bool accumulate
     return c_fast;
 }
 
+// the operands of one product in logical form, row-major without padding:
+// A (m x k), B (k x n), C0 (m x n) the initial C
+struct Problem {
+    int m, n, k;
+    std::vector<float> a, b, c0;
+};
+
+Problem make_problem(int m, int n, int k, Rng& rng) {
+    Problem p{m, n, k, std::vector<float>(size_t(m) * k), std::vector<float>(size_t(k) * n),
+              std::vector<float>(size_t(m) * n)};
+    fill(p.a, rng);
+    fill(p.b, rng);
+    fill(p.c0, rng);
+    // exact zeros of both signs, so a path that changed the sign of a zero sum would show
+    for (size_t i = 0; i < p.a.size(); i += 11) p.a[i] = i % 2 ? -0.0f : 0.0f;
+    return p;
+}
+
+// rows [i0, i0 + m) x columns [j0, j0 + n) of the product, computed alone by the fast kernel with
+// the operands stored in the form's layout with `pad` extra floats per stored row; returns the
+// block (m x n) without padding
+std::vector<float> run_block(const Form& f, const Problem& p, int i0, int m, int j0, int n,
+                             int pad, bool accumulate) {
+    const int k = p.k;
+    // stored A: (m x k) or its transpose (k x m); stored B: (k x n) or its transpose (n x k)
+    const int a_rows = f.a_transposed ? k : m, a_cols = f.a_transposed ? m : k;
+    const int b_rows = f.b_transposed ? n : k, b_cols = f.b_transposed ? k : n;
+    const int lda = a_cols + pad, ldb = b_cols + pad, ldc = n + pad;
+    std::vector<float> A(size_t(a_rows) * lda, 7.0f), B(size_t(b_rows) * ldb, 7.0f),
+        C(size_t(m) * ldc, 7.0f);
+    for (int i = 0; i < m; ++i)
+        for (int q = 0; q < k; ++q) {
+            const float v = p.a[size_t(i0 + i) * k + q];
+            if (f.a_transposed) A[size_t(q) * lda + i] = v;
+            else A[size_t(i) * lda + q] = v;
+        }
+    for (int q = 0; q < k; ++q)
+        for (int j = 0; j < n; ++j) {
+            const float v = p.b[size_t(q) * p.n + j0 + j];
+            if (f.b_transposed) B[size_t(j) * ldb + q] = v;
+            else B[size_t(q) * ldb + j] = v;
+        }
+    for (int i = 0; i < m; ++i)
+        for (int j = 0; j < n; ++j) C[size_t(i) * ldc + j] = p.c0[size_t(i0 + i) * p.n + j0 + j];
+    f.fast(m, n, k, A.data(), lda, B.data(), ldb, C.data(), ldc, accumulate);
+    std::vector<float> out(size_t(m) * n);
+    for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < n; ++j) out[size_t(i) * n + j] = C[size_t(i) * ldc + j];
+        for (int j = n; j < ldc; ++j) CHECK(C[size_t(i) * ldc + j] == 7.0f);   // padding untouched
+    }
+    return out;
+}
+
+// every block equals the same block of the whole product, bit for bit; returns the blocks checked
+int check_blocks(const Form& f, int k, Rng& rng) {
+    const int full_m = 128, full_n = 300;
+    const Problem p = make_problem(full_m, full_n, k, rng);
+    int blocks = 0;
+    for (const bool accumulate : {false, true}) {
+        const std::vector<float> whole = run_block(f, p, 0, full_m, 0, full_n, 0, accumulate);
+        for (const int m : {1, 2, 13, 128})
+            for (const int n : {1, 8, 17, 33, 300}) {
+                // a block at the origin and one away from it (unless it is the whole product), each
+                // with and without padding
+                const int offsets[2][2] = {{0, 0}, {(full_m - m) * 5 / 7, (full_n - n) * 3 / 4}};
+                const int placements = m == full_m && n == full_n ? 1 : 2;
+                for (int o = 0; o < placements; ++o)
+                    for (const int pad : {0, 3}) {
+                        const int i0 = offsets[o][0], j0 = offsets[o][1];
+                        const std::vector<float> block = run_block(f, p, i0, m, j0, n, pad, accumulate);
+                        for (int i = 0; i < m; ++i)
+                            CHECK(std::memcmp(&block[size_t(i) * n], &whole[size_t(i0 + i) * full_n + j0],
+                                              size_t(n) * sizeof(float)) == 0);
+                        ++blocks;
+                    }
+            }
+    }
+    return blocks;
+}
+
 }  // namespace
 
 int main() {
@@ -97,6 +179,10 @@ int main() {
             gemm_nt(2, 3, 0, nullptr, 1, nullptr, 1, c.data(), 3, true);
             for (float x : c) CHECK(x == 5.0f);
         }
+        // the same element has the same bits however the product is cut (k = 700: three k blocks)
+        int blocks = 0;
+        for (const Form& f : kForms)
+            for (int k : {1, 5, 16, 300, 700}) blocks += check_blocks(f, k, rng);
 #ifdef _OPENMP
         // same bits with 1 and 2 threads, on shapes large enough to be split
         for (const Form& f : kForms)
@@ -111,7 +197,8 @@ int main() {
             }
         omp_set_num_threads(1);
 #endif
-        std::printf("kernel %s: %d cases match the reference\n", kernel, cases);
+        std::printf("kernel %s: %d cases match the reference, %d blocks match the whole product\n",
+                    kernel, cases, blocks);
     }
     return 0;
 }
