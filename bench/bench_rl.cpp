@@ -1,11 +1,12 @@
-// rl benchmarks for bin/bench (spec bench.md): one low-level TD3 iteration, and the HIRO
-// off-policy correction of one manager batch.
+// rl benchmarks for bin/bench (spec bench.md): one low-level TD3 iteration, the HIRO
+// off-policy correction of one manager batch, and one HIDI diffusion actor iteration.
 #include <memory>
 #include <vector>
 
 #include "bench/bench.h"
 #include "core/gemm.h"
 #include "core/rng.h"
+#include "rl/hidi_manager.h"
 #include "rl/hiro_correction.h"
 #include "rl/td3.h"
 
@@ -108,9 +109,62 @@ BenchRun hiro_correction_b128_c10() {
     return run;
 }
 
+struct HidiActorBench {
+    Rng rng{3};
+    Td3 controller;
+    std::unique_ptr<HidiManager> manager;
+    std::vector<float> x, subgoal;   // (B x 32) manager inputs, (B x 2) relabeled subgoals
+};
+
+// The HIDI high level at state 30, goal 2, subgoal 2 (bound 10) with the spec's defaults, its GP
+// fitted on 2048 pairs; one actor iteration: L_dm, the differentiable chain, Q1 and Q2, L_gp at
+// 128 GP queries, backward through the chain and the critic's input, clip, Adam. Multiply-adds
+// per row: 6 denoiser calls (L_dm's and the chain's 5), each forward and backward (dW and dx) at
+// 3 forwards; Q1 and Q2 forward; the input gradient of one of them.
+BenchRun diffusion_actor_update_b128_n5() {
+    auto b = std::make_shared<HidiActorBench>();
+    HrlShape shape;
+    shape.state_dim = kState;
+    shape.goal_dim = kGoal;
+    shape.subgoal_dim = kGoal;
+    shape.action_dim = kAction;
+    shape.relative = false;
+    shape.action_bound.assign(kAction, 30.0f);
+    shape.subgoal_bound.assign(kGoal, 10.0f);
+    TrainConfig config;   // hidi, the spec's defaults
+    b->controller = Td3(controller_config(), &b->rng);
+    b->manager = std::make_unique<HidiManager>(shape, config, b->controller, &b->rng);
+    const int in = kState + kGoal;
+    // GP pairs: subgoals a noisy function of the first two inputs
+    float gx[kState + kGoal], gy[kGoal];
+    for (int i = 0; i < config.hidi.gp_data; ++i) {
+        for (float& v : gx) v = b->rng.uniform(-5.0f, 5.0f);
+        gy[0] = 0.5f * gx[0] + b->rng.normal();
+        gy[1] = -0.3f * gx[1] + b->rng.normal();
+        b->manager->add_gp_pairs(gx, gy, 1);
+    }
+    const bool fitted = b->manager->refit_gp(&b->rng);
+    for (int i = 0; i < kBatch * in; ++i) b->x.push_back(b->rng.uniform(-5.0f, 5.0f));
+    for (int i = 0; i < kBatch * kGoal; ++i) b->subgoal.push_back(b->rng.uniform(-10.0f, 10.0f));
+
+    BenchRun run;
+    run.step = [b]() { b->manager->actor_update(b->x.data(), b->subgoal.data(), kBatch, &b->rng); };
+    const double h = config.hidi.diffusion_hidden, trunk_in = kGoal + 16 + in;
+    const double denoiser = 16.0 * 32 + 32 * 16 + trunk_in * h + 2 * h * h + h * kGoal;
+    const double critic = forward_macs(in + kGoal, 1);
+    const double critic_dx = double(kHidden) * kHidden + kHidden + double(in + kGoal) * kHidden;
+    const double per_row = 6 * 3 * denoiser + 2 * critic + critic_dx;
+    run.flops = 2.0 * kBatch * per_row;
+    run.extra = [fitted]() {
+        return std::string(" kernel=") + gemm_kernel_name() + (fitted ? " gp=fitted" : " gp=failed");
+    };
+    return run;
+}
+
 }  // namespace
 
 void add_rl_benches(std::vector<Benchmark>& out) {
     out.push_back({"td3_update_b128_h300", td3_update_b128_h300});
     out.push_back({"hiro_correction_b128_c10", hiro_correction_b128_c10});
+    out.push_back({"diffusion_actor_update_b128_n5", diffusion_actor_update_b128_n5});
 }

@@ -1,8 +1,9 @@
 // The high level (manager) the trainer drives: it proposes a subgoal every c steps and trains
 // on the manager replay, relabeling stored subgoals with the controller when it corrects them.
-// HIRO's TD3 manager (rl/hiro_manager.h) implements it; other high levels (a diffusion actor
-// with a GP prior) implement the same calls, so the controller and the loop never change.
+// HIRO's TD3 manager (rl/hiro_manager.h) and the diffusion actor with a GP prior
+// (rl/hidi_manager.h) implement the same calls, so the controller and the loop never change.
 #pragma once
+#include <cstdint>
 #include <string>
 
 #include "core/rng.h"
@@ -17,6 +18,8 @@ struct HighStats {
     double mean_q = 0;
     int iterations = 0;
     int relabeled_changed = 0;   // relabeled subgoals that differ from the stored one
+    int gp_fits = 0;             // GP prior fits that succeeded (after_env_step)
+    int gp_fit_failures = 0;     // and those that failed (the previous posterior stays)
 };
 
 class HighLevel {
@@ -24,12 +27,18 @@ public:
     virtual ~HighLevel() = default;
 
     // subgoal (G) for a decision at input (S + goal_dim) = [state, final goal] as the manager
-    // sees them; explore adds the exploration noise (clipped to the subgoal bounds)
+    // sees them; explore adds the exploration noise (clipped to the subgoal bounds). Every draw
+    // of the decision (noise, a sampled subgoal, a selection rule) comes from rng; evaluation
+    // (explore false) passes a stream of its own, so it never moves the training stream.
     virtual void propose(const float* input, bool explore, Rng* rng, float* subgoal) = 0;
 
     // iterations manager updates from buffer; controller relabels the stored subgoals
     virtual HighStats train(const HighReplayBuffer& buffer, const Td3& controller, int iterations,
                             Rng* rng) = 0;
+
+    // called after every training env step (steps: the run's env steps so far), for work on
+    // an env-step schedule (the GP refits); counts what it did into *stats. Nothing by default.
+    virtual void after_env_step(int64_t steps, Rng* rng, HighStats* stats) {}
 
     // everything needed to continue bit for bit, under prefix
     virtual void save(TensorFileWriter* writer, const std::string& prefix) const = 0;

@@ -98,13 +98,47 @@ void add_level_options(std::vector<Option>& out, const std::string& level,
                                    who + " replay buffer capacity"));
 }
 
+// the options of the HIDI high level (TrainConfig::hidi)
+void add_hidi_options(std::vector<Option>& out) {
+    auto f = [](auto field) { return [field](auto& c) -> auto& { return c.hidi.*field; }; };
+    out.push_back(integer<int>("diffusion-steps", 1, 1000, f(&HidiConfig::diffusion_steps),
+                               "N, steps of the diffusion chain"));
+    out.push_back(integer<int>("diffusion-hidden", 1, 4096, f(&HidiConfig::diffusion_hidden),
+                               "width of the denoiser trunk's three hidden layers"));
+    out.push_back(real("diffusion-lr", 1e-8, 1, f(&HidiConfig::diffusion_lr), "diffusion actor Adam learning rate"));
+    out.push_back(real("diffusion-grad-clip", 0, 1e6, f(&HidiConfig::diffusion_grad_clip),
+                       "diffusion actor gradient norm clip; 0: none"));
+    out.push_back(real("psi", 0, 1e6, f(&HidiConfig::psi), "weight of the GP prior loss L_gp"));
+    out.push_back(real("eta", 0, 1e6, f(&HidiConfig::eta), "weight of the critic loss L_dpg of the diffusion actor"));
+    out.push_back(real("epsilon", 0, 1, f(&HidiConfig::epsilon),
+                       "probability of the GP mean (hidi, hiro-gp) or a uniform subgoal (hidi-eps) at a decision"));
+    out.push_back(real("ema-decay", 0, 1, f(&HidiConfig::ema_decay),
+                       "decay of the EMA actor that gives the critic's target subgoals"));
+    out.push_back(integer<int>("ema-every", 1, 1 << 30, f(&HidiConfig::ema_every),
+                               "an EMA step every this many actor updates"));
+    out.push_back(integer<int64_t>("ema-start", 0, int64_t(1) << 40, f(&HidiConfig::ema_start),
+                                   "no EMA step before this actor update"));
+    out.push_back(integer<int>("gp-inducing", 1, 4096, f(&HidiConfig::gp_inducing), "M, inducing inputs of the sparse GP"));
+    out.push_back(integer<int>("gp-data", 1, 1 << 20, f(&HidiConfig::gp_data),
+                               "the GP fits on this many most recent relabeled pairs (at least gp-inducing)"));
+    out.push_back(integer<int64_t>("gp-refit-every", 1, int64_t(1) << 40, f(&HidiConfig::gp_refit_every),
+                                   "env steps between GP fits"));
+    out.push_back(flag("gp-ard", f(&HidiConfig::gp_ard), "one GP lengthscale per input (0: one shared)"));
+    out.push_back(integer<int>("gp-adam-steps", 0, 100000, f(&HidiConfig::gp_adam_steps),
+                               "Adam steps on the GP's bound per fit"));
+    out.push_back(real("gp-lr", 1e-8, 10, f(&HidiConfig::gp_lr), "learning rate of those steps"));
+    out.push_back(flag("eval-selection", f(&HidiConfig::eval_selection),
+                       "the subgoal selection rule also at evaluation (0: always the actor's subgoal)"));
+}
+
 const std::vector<Option>& options() {
     static const std::vector<Option> table = [] {
         std::vector<Option> t;
         Option method;
         method.key = "method";
         method.help = "high-level method";
-        method.expects = "one of hiro";
+        method.expects = "one of";
+        for (const std::string& m : method_names()) method.expects += " " + m;
         method.set = [](TrainConfig& c, const std::string& v) {
             for (const std::string& m : method_names())
                 if (m == v) return c.method = v, true;
@@ -163,6 +197,7 @@ const std::vector<Option>& options() {
         t.push_back(integer<int64_t>("high-iterations", 0, int64_t(1) << 30,
                                      [](auto& c) -> auto& { return c.high_iterations; },
                                      "manager updates at each episode end; 0: ceil(episode steps / 10)"));
+        add_hidi_options(t);
         return t;
     }();
     return table;
@@ -183,7 +218,7 @@ const Option* find_option(const std::string& key) {
 }  // namespace
 
 const std::vector<std::string>& method_names() {
-    static const std::vector<std::string> names = {"hiro"};
+    static const std::vector<std::string> names = {"hidi", "hidi-a", "hidi-b", "hidi-eps", "hiro-gp", "hiro"};
     return names;
 }
 

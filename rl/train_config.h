@@ -2,7 +2,7 @@
 // the option table that reads it from flags (--key value) or config files (key = value lines)
 // and writes it back, so a run folder records the full resolved configuration.
 //
-//   TrainConfig cfg;                                   // hiro on AntMaze, the spec's defaults
+//   TrainConfig cfg;                                   // hidi on AntMaze, the spec's defaults
 //   if (!set_train_option(cfg, "low-actor-lr", "3e-4", &error)) ...
 //   if (!read_train_config_file("my.conf", cfg, &error)) ...
 //   std::string text = train_config_text(cfg);         // every key = value, one per line
@@ -28,9 +28,30 @@ struct LevelConfig {
     int64_t buffer = 200000;
 };
 
+// the HIDI high level and its variants (spec algorithm.md §2-§4; rl/hidi_manager.h)
+struct HidiConfig {
+    int diffusion_steps = 5;            // N
+    int diffusion_hidden = 256;         // width of the denoiser trunk's three hidden layers
+    double diffusion_lr = 3e-4;         // actor Adam learning rate (choice)
+    double diffusion_grad_clip = 1.0;   // actor gradient norm clip (choice); 0: none
+    double psi = 1e-3;                  // weight of L_gp
+    double eta = 5;                     // weight of L_dpg
+    double epsilon = 0.1;               // probability of the GP mean (or a uniform subgoal) at a decision
+    double ema_decay = 0.995;           // the EMA actor that gives the critic's target subgoals
+    int ema_every = 5;                  // an EMA step every this many actor updates
+    int64_t ema_start = 1000;           // and none before this update
+    int gp_inducing = 64;               // M (choice)
+    int gp_data = 2048;                 // the GP fits on this many most recent relabeled pairs
+    int64_t gp_refit_every = 1000;      // env steps between GP fits
+    bool gp_ard = false;                // one lengthscale per input (false: one shared)
+    int gp_adam_steps = 10;             // Adam steps on the bound per fit (choice)
+    double gp_lr = 0.01;                // their learning rate
+    bool eval_selection = true;         // the selection rule also at evaluation (without noise)
+};
+
 struct TrainConfig {
     TaskConfig task;
-    std::string method = "hiro";
+    std::string method = "hidi";
     uint64_t seed = 0;
     int64_t steps = 1000000;
     int64_t eval_every = 5000;
@@ -51,6 +72,7 @@ struct TrainConfig {
     bool correction = true;             // HIRO off-policy relabeling (relative subgoals only)
     int64_t low_iterations = 0;         // controller updates per episode end; 0: episode steps
     int64_t high_iterations = 0;        // manager updates; 0: ceil(episode steps / 10)
+    HidiConfig hidi;                    // the diffusion high level (methods hidi*, hiro-gp)
 
     TrainConfig() { low.gamma = 0.95; }
 };

@@ -9,11 +9,12 @@
 #include <unistd.h>
 
 #include "core/tensor_file.h"
+#include "rl/hidi_manager.h"
 #include "rl/hiro_manager.h"
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 1;
+constexpr int64_t kCheckpointFormat = 2;
 
 double now_seconds() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -46,11 +47,19 @@ uint64_t eval_seed(uint64_t run_seed, int64_t index, int episode) {
     return r.next_u64();
 }
 
+// the stream of the manager's draws (a sampled subgoal, the selection rule) in that episode,
+// apart from the task's and from the training stream
+Rng eval_policy_rng(uint64_t run_seed, int64_t index, int episode) {
+    return Rng(eval_seed(run_seed, index, episode), 1);
+}
+
 }  // namespace
 
 std::unique_ptr<HighLevel> make_high_level(const HrlShape& shape, const TrainConfig& config,
                                            const Td3& controller, Rng* rng) {
     if (config.method == "hiro") return std::make_unique<HiroManager>(shape, config, controller, rng);
+    HidiVariant variant;
+    if (hidi_variant(config.method, &variant)) return std::make_unique<HidiManager>(shape, config, controller, rng);
     throw std::runtime_error("unknown method '" + config.method + "'");
 }
 
@@ -97,7 +106,7 @@ void Trainer::start(const std::string& folder) {
     train_csv_ = open_csv(folder + "/train.csv", "w");
     std::fprintf(train_csv_,
                  "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
-                 "high_mean_q,high_relabeled_changed,steps_per_s,wall_seconds\n");
+                 "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,steps_per_s,wall_seconds\n");
     std::fflush(train_csv_);
     log_start_wall_ = 0;
 }
@@ -136,6 +145,9 @@ void Trainer::resume(const std::string& folder) {
     int64_t high_iterations = 0;
     if (!f.read_i64("trainer/high_iterations", &high_iterations, {1}, &error)) fail(error);
     high_sum_.iterations = int(high_iterations);
+    int64_t gp_counts[2];
+    if (!f.read_i64("trainer/high_gp_counts", gp_counts, {2}, &error)) fail(error);
+    high_sum_.gp_fits = int(gp_counts[0]), high_sum_.gp_fit_failures = int(gp_counts[1]);
     RngState st;
     if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
     rng_.set_state(st);
@@ -170,6 +182,8 @@ void Trainer::save_checkpoint() {
     w.add_f64("trainer/sums", sums, {9});
     const int64_t high_iterations = high_sum_.iterations;
     w.add_i64("trainer/high_iterations", &high_iterations, {1});
+    const int64_t gp_counts[2] = {high_sum_.gp_fits, high_sum_.gp_fit_failures};
+    w.add_i64("trainer/high_gp_counts", gp_counts, {2});
     const RngState st = rng_.state();
     w.add_bytes("trainer/rng", &st, sizeof st);
     std::fflush(eval_csv_);
@@ -216,6 +230,7 @@ void Trainer::run_episode() {
         done = r.done;
         ++t;
         ++total_steps_;
+        manager_->after_env_step(total_steps_, &rng_, &high_sum_);
         std::copy(task.observation(), task.observation() + S, obs2_.begin());
         std::copy(task.achieved_goal(), task.achieved_goal() + G, ag2_.begin());
         controller_->next_subgoal(ag_.data(), subgoal_.data(), ag2_.data(), next_subgoal_.data());
@@ -277,10 +292,11 @@ void Trainer::write_train_row() {
     const double wall = wall_seconds();
     const double lo_n = std::max(1, low_sum_.iterations), hi_n = std::max(1, high_sum_.iterations);
     const double rate = wall > log_start_wall_ ? double(total_steps_ - log_start_step_) / (wall - log_start_wall_) : 0;
-    std::fprintf(train_csv_, "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.1f,%.1f\n", (long long)total_steps_,
+    std::fprintf(train_csv_, "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.1f,%.1f\n", (long long)total_steps_,
                  (long long)episodes_, low_sum_.critic_loss / lo_n, low_sum_.actor_loss / lo_n,
                  low_sum_.mean_q / lo_n, high_sum_.critic_loss / hi_n, high_sum_.actor_loss / hi_n,
-                 high_sum_.mean_q / hi_n, high_sum_.relabeled_changed, rate, wall);
+                 high_sum_.mean_q / hi_n, high_sum_.relabeled_changed, high_sum_.gp_fits,
+                 high_sum_.gp_fit_failures, rate, wall);
     std::fflush(train_csv_);
     low_sum_ = LowStats();
     high_sum_ = HighStats();
@@ -297,7 +313,7 @@ void Trainer::write_eval_row(const EvalResult& r) {
 EvalResult Trainer::evaluate(int64_t index) {
     const int S = shape_.state_dim, G = shape_.subgoal_dim, c = shape_.c;
     Task& task = *eval_task_;
-    Rng unused(0);   // proposals and actions without exploration draw nothing
+    Rng unused(0);   // actions without exploration draw nothing
     std::vector<float>& obs = obs2_;
     std::vector<float>& ag = ag2_;
     std::vector<float> target(G), subgoal(G), next(G), action(shape_.action_dim);
@@ -306,11 +322,12 @@ EvalResult Trainer::evaluate(int64_t index) {
     int64_t reach_n = 0;
     for (int e = 0; e < config_.eval_episodes; ++e) {
         task.reset(eval_seed(config_.seed, index, e), /*eval=*/true);
+        Rng policy_rng = eval_policy_rng(config_.seed, index, e);
         const float* goal = task.desired_goal();
         const auto propose = [&] {
             copy_zeroed(task.observation(), S, shape_.manager_zeroed_index, high_in_.data());
             std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
-            manager_->propose(high_in_.data(), /*explore=*/false, &unused, subgoal.data());
+            manager_->propose(high_in_.data(), /*explore=*/false, &policy_rng, subgoal.data());
             // where the subgoal asks the low level to be after c steps
             for (int g = 0; g < G; ++g)
                 target[size_t(g)] = shape_.relative ? task.achieved_goal()[g] + subgoal[size_t(g)] : subgoal[size_t(g)];

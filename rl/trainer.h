@@ -1,12 +1,15 @@
 // The training loop of the two-level agent (spec algorithm.md §1) and its run folder.
 //
 // Episodes run with exploration; at each episode end the controller trains `episode steps`
-// iterations and the manager ceil(episode steps / 10); every eval_every steps (at the next
-// episode end) eval_episodes episodes run on the task's evaluation goal without noise. The run
-// folder gets
+// iterations and the manager ceil(episode steps / 10); the manager also sees every env step
+// (HighLevel::after_env_step: the GP refits). Every eval_every steps (at the next episode end)
+// eval_episodes episodes run on the task's evaluation goal without noise, the manager's draws
+// (a sampled subgoal, a selection rule) from a stream seeded per evaluation episode, so an
+// evaluation changes no training state. The run folder gets
 //   config.txt   the resolved configuration (written by the caller, see apps/train.cpp)
 //   eval.csv     step, success_rate, mean_return, mean_final_distance, reachability, wall_seconds
-//   train.csv    step, episodes, low/high critic loss, actor loss, mean Q, steps_per_s, wall_seconds
+//   train.csv    step, episodes, low/high critic loss, actor loss, mean Q, relabeled subgoals
+//                changed, GP fits and failed fits, steps_per_s, wall_seconds
 //   checkpoint.bin  everything needed to continue bit for bit (networks, optimiser moments,
 //                replay buffers, random streams, counters, the CSV lengths)
 // Checkpoints are written at episode ends (every checkpoint_every steps, and at the end), to a

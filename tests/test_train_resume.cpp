@@ -1,7 +1,9 @@
-// Kill-and-resume equals uninterrupted: a short PointMaze run (small networks so the test is
-// quick) is stopped by --steps and resumed, and killed with SIGKILL after its first checkpoint
-// and resumed; both give the eval.csv of the uninterrupted run (wall_seconds aside) and the
-// same train.csv rows (timing columns aside). Also the run-folder refusals.
+// Kill-and-resume equals uninterrupted: a short PointMaze hiro run (small networks so the test
+// is quick) is stopped by --steps and resumed, and killed with SIGKILL after its first
+// checkpoint and resumed; both give the eval.csv of the uninterrupted run (wall_seconds aside)
+// and the same train.csv rows (timing columns aside). The same for a stopped and resumed hidi
+// run whose GP refits, EMA steps and evaluation selection all happen within the test, which also
+// trains the same when it evaluates half as often. Also the run-folder refusals.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -17,8 +19,13 @@
 
 namespace {
 
-const std::string kBase = "bin/train --env PointMaze --seed 3 --low-hidden 32 --high-hidden 32 "
+const std::string kBase = "bin/train --method hiro --env PointMaze --seed 3 --low-hidden 32 --high-hidden 32 "
                           "--eval-every 500 --eval-episodes 2 --checkpoint-every 500 --log-every 500 ";
+// hidi with small networks, a small GP refit every 500 steps and the EMA from update 20
+const std::string kHidi = "bin/train --method hidi --env PointMaze --seed 5 --low-hidden 32 --high-hidden 32 "
+                          "--diffusion-hidden 32 --gp-inducing 16 --gp-data 256 --gp-refit-every 500 "
+                          "--ema-start 20 --eval-every 500 --eval-episodes 2 --checkpoint-every 500 "
+                          "--log-every 500 ";
 
 int run(const std::string& cmd) {
     const int status = std::system((cmd + " >/dev/null 2>&1").c_str());
@@ -45,6 +52,25 @@ std::string without_last_columns(const std::string& csv, int n_drop) {
         out += line + "\n";
     }
     return out;
+}
+
+// the sum of a train.csv column over its rows
+long column_sum(const std::string& csv, const std::string& name) {
+    std::istringstream in(csv);
+    std::string line, cell;
+    std::getline(in, line);
+    std::istringstream header(line);
+    int column = -1;
+    for (int k = 0; std::getline(header, cell, ','); ++k)
+        if (cell == name) column = k;
+    CHECK(column >= 0);
+    long sum = 0;
+    while (std::getline(in, line)) {
+        std::istringstream row(line);
+        for (int k = 0; k <= column; ++k) CHECK(bool(std::getline(row, cell, ',')));
+        sum += std::stol(cell);
+    }
+    return sum;
 }
 
 bool exists(const std::string& path) {
@@ -92,6 +118,22 @@ int main() {
     CHECK(WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 0));
     CHECK(run("bin/train --resume " + killed) == 0);
     check_same_run(full, killed);
+
+    // hidi: stopped at 1500 (after its first GP fit), resumed to 3000
+    const std::string hidi_full = dir + "/hidi_full", hidi_stopped = dir + "/hidi_stopped";
+    CHECK(run(kHidi + "--steps 3000 --out " + hidi_full) == 0);
+    CHECK(run(kHidi + "--steps 1500 --out " + hidi_stopped) == 0);
+    CHECK(run("bin/train --resume " + hidi_stopped + " --steps 3000") == 0);
+    check_same_run(hidi_full, hidi_stopped);
+    const std::string hidi_train = read_file(hidi_full + "/train.csv");
+    CHECK(column_sum(hidi_train, "high_gp_fits") == 5);   // at 1000, 1500, ..., 3000
+    CHECK(column_sum(hidi_train, "high_gp_fit_failures") == 0);
+    // evaluations draw from streams of their own: evaluating half as often trains the same
+    const std::string hidi_sparse_eval = dir + "/hidi_sparse_eval";
+    std::string sparse = kHidi + "--steps 3000 --out " + hidi_sparse_eval;
+    sparse.replace(sparse.find("--eval-every 500"), 16, "--eval-every 1000");
+    CHECK(run(sparse) == 0);
+    CHECK(without_last_columns(read_file(hidi_sparse_eval + "/train.csv"), 2) == without_last_columns(hidi_train, 2));
 
     // refusals: a folder holding a run, a resume that changes the config, a corrupt checkpoint
     CHECK(run(kBase + "--steps 1000 --out " + full) == 2);
