@@ -2,6 +2,7 @@
 //   bin/bench [--threads N] [--min-seconds S] [--list] [NAME ...]
 // NAME may be an exact benchmark name or a prefix ending in '*' (e.g. 'gemm_*').
 #include "bench/bench.h"
+#include "core/float_env.h"
 
 #include <algorithm>
 #include <chrono>
@@ -82,6 +83,8 @@ int main(int argc, char** argv) {
 #ifdef _OPENMP
     omp_set_num_threads(threads);
 #endif
+    // as training runs (rl/trainer.h): subnormals flushed to zero
+    set_flush_denormals(true);
 
     std::vector<Benchmark> all;
     add_core_benches(all);

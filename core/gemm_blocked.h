@@ -25,6 +25,7 @@
 #pragma once
 #include <cstddef>
 
+#include "core/float_env.h"
 #include "core/gemm_internal.h"
 
 namespace {
@@ -88,8 +89,12 @@ void run_tiles(const GemmArgs& g, const TileGrid& t) {
         }
         return;
     }
+    // workers take the caller's floating-point mode (flush-to-zero), so every tile is computed
+    // the same way whichever thread runs it
+    const FloatEnv env = float_env_get();
 #pragma omp parallel num_threads(g.threads)
     {
+        float_env_set(env);
         if (packed) {
 #pragma omp for schedule(static)
             for (int panel = 0; panel < t.n_panels; ++panel)

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/float_env.h"
 #include "core/tensor_file.h"
 #include "rl/hidi_manager.h"
 #include "rl/hiro_manager.h"
@@ -69,6 +70,9 @@ Trainer::Trainer(const TrainConfig& config)
       eval_task_(make_task(config.task)),
       shape_(make_hrl_shape(*task_, config)),
       rng_(config.seed) {
+    // weight decay and dead units drive weights and Adam moments subnormal, and subnormal
+    // arithmetic is 10-100x slower: the training thread flushes them to zero (core/float_env.h)
+    set_flush_denormals(true);
     // networks: controller first, then the manager, from one stream split off the run's seed
     Rng init = rng_.split();
     controller_ = std::make_unique<Controller>(shape_, config.low, config.intrinsic_scale, &init);
@@ -125,9 +129,10 @@ void Trainer::resume(const std::string& folder) {
     if (!cfg) fail("no meta/config entry");
     TrainConfig saved;
     if (!parse_train_config_text(std::string(cfg->bytes.begin(), cfg->bytes.end()), path, saved, &error)) fail(error);
-    // everything but the step budget and the thread count must match the checkpoint
+    // everything but the step budget, the thread count and the folder must match the checkpoint
     saved.steps = config_.steps;
     saved.threads = config_.threads;
+    saved.out = config_.out;   // a run folder may be moved or copied
     if (train_config_text(saved) != train_config_text(config_))
         fail("was written by a different configuration than " + folder + "/config.txt");
     int64_t counters[8];

@@ -16,6 +16,9 @@
 // temporary file renamed into place, so a kill leaves the previous one intact. A run resumed
 // from a checkpoint writes the same eval.csv rows (wall_seconds aside) as one never stopped.
 //
+// The constructor switches the calling thread to flush-to-zero (core/float_env.h): train on the
+// thread that built the trainer.
+//
 //   Trainer trainer(config);                       // throws std::runtime_error on bad config
 //   trainer.start(folder);                         // or trainer.resume(folder)
 //   trainer.run([](const TrainProgress& p) { ... });
