@@ -15,7 +15,21 @@
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 2;
+constexpr int64_t kCheckpointFormat = 3;
+
+// the CSV files of a run folder, in the order of the Trainer's csv_ array
+struct CsvSpec {
+    const char* name;
+    const char* header;
+};
+constexpr CsvSpec kCsv[Trainer::kCsvCount] = {
+    {"eval.csv", "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds"},
+    {"train.csv",
+     "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
+     "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,steps_per_s,wall_seconds"},
+    {"timing.csv", "step,high_decisions,high_decision_seconds"},
+    {"eval_trace.csv", "eval_step,t,achieved_x,achieved_y,subgoal_x,subgoal_y"},
+};
 
 double now_seconds() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -95,8 +109,8 @@ Trainer::Trainer(const TrainConfig& config)
 }
 
 Trainer::~Trainer() {
-    if (eval_csv_) std::fclose(eval_csv_);
-    if (train_csv_) std::fclose(train_csv_);
+    for (FILE* f : csv_)
+        if (f) std::fclose(f);
 }
 
 double Trainer::wall_seconds() const { return wall_before_ + (now_seconds() - t_start_); }
@@ -104,14 +118,11 @@ double Trainer::wall_seconds() const { return wall_before_ + (now_seconds() - t_
 void Trainer::start(const std::string& folder) {
     folder_ = folder;
     t_start_ = now_seconds();
-    eval_csv_ = open_csv(folder + "/eval.csv", "w");
-    std::fprintf(eval_csv_, "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds\n");
-    std::fflush(eval_csv_);
-    train_csv_ = open_csv(folder + "/train.csv", "w");
-    std::fprintf(train_csv_,
-                 "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
-                 "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,steps_per_s,wall_seconds\n");
-    std::fflush(train_csv_);
+    for (int i = 0; i < kCsvCount; ++i) {
+        csv_[i] = open_csv(folder + "/" + kCsv[i].name, "w");
+        std::fprintf(csv_[i], "%s\n", kCsv[i].header);
+        std::fflush(csv_[i]);
+    }
     log_start_wall_ = 0;
 }
 
@@ -156,19 +167,21 @@ void Trainer::resume(const std::string& folder) {
     RngState st;
     if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
     rng_.set_state(st);
-    int64_t csv_bytes[2];
-    if (!f.read_i64("trainer/csv_bytes", csv_bytes, {2}, &error)) fail(error);
+    int64_t csv_bytes[kCsvCount];
+    if (!f.read_i64("trainer/csv_bytes", csv_bytes, {uint64_t(kCsvCount)}, &error)) fail(error);
+    double decisions[2];
+    if (!f.read_f64("trainer/high_decisions", decisions, {2}, &error)) fail(error);
+    high_decisions_ = int64_t(decisions[0]), high_decision_seconds_ = decisions[1];
     if (!controller_->td3().load(f, "low", &error) || !manager_->load(f, "high", &error) ||
         !low_buffer_->load(f, "replay/low", &error) || !high_buffer_->load(f, "replay/high", &error))
         fail(error);
     // drop CSV rows written after the checkpoint, then append
-    const std::string eval_path = folder + "/eval.csv", train_path = folder + "/train.csv";
-    if (file_size(eval_path) < csv_bytes[0] || file_size(train_path) < csv_bytes[1])
-        fail("eval.csv or train.csv is shorter than when the checkpoint was written");
-    if (truncate(eval_path.c_str(), csv_bytes[0]) != 0 || truncate(train_path.c_str(), csv_bytes[1]) != 0)
-        fail(std::string("cannot truncate the CSV files: ") + std::strerror(errno));
-    eval_csv_ = open_csv(eval_path, "a");
-    train_csv_ = open_csv(train_path, "a");
+    for (int i = 0; i < kCsvCount; ++i) {
+        const std::string csv = folder + "/" + kCsv[i].name;
+        if (file_size(csv) < csv_bytes[i]) fail(csv + " is shorter than when the checkpoint was written");
+        if (truncate(csv.c_str(), csv_bytes[i]) != 0) fail("cannot truncate " + csv + ": " + std::strerror(errno));
+        csv_[i] = open_csv(csv, "a");
+    }
     t_start_ = now_seconds();
 }
 
@@ -191,10 +204,14 @@ void Trainer::save_checkpoint() {
     w.add_i64("trainer/high_gp_counts", gp_counts, {2});
     const RngState st = rng_.state();
     w.add_bytes("trainer/rng", &st, sizeof st);
-    std::fflush(eval_csv_);
-    std::fflush(train_csv_);
-    const int64_t csv_bytes[2] = {file_size(folder_ + "/eval.csv"), file_size(folder_ + "/train.csv")};
-    w.add_i64("trainer/csv_bytes", csv_bytes, {2});
+    int64_t csv_bytes[kCsvCount];
+    for (int i = 0; i < kCsvCount; ++i) {
+        std::fflush(csv_[i]);
+        csv_bytes[i] = file_size(folder_ + "/" + kCsv[i].name);
+    }
+    w.add_i64("trainer/csv_bytes", csv_bytes, {uint64_t(kCsvCount)});
+    const double decisions[2] = {double(high_decisions_), high_decision_seconds_};
+    w.add_f64("trainer/high_decisions", decisions, {2});
     controller_->td3().save(&w, "low");
     manager_->save(&w, "high");
     low_buffer_->save(&w, "replay/low");
@@ -222,7 +239,10 @@ void Trainer::run_episode() {
     const auto propose = [&](const float* obs) {
         copy_zeroed(obs, S, shape_.manager_zeroed_index, high_in_.data());
         std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
+        const double t0 = now_seconds();
         manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
+        high_decision_seconds_ += now_seconds() - t0;
+        ++high_decisions_;
         std::copy(obs, obs + S, seg_start_.begin());
         std::copy(subgoal_.begin(), subgoal_.end(), seg_subgoal_.begin());
     };
@@ -297,12 +317,12 @@ void Trainer::write_train_row() {
     const double wall = wall_seconds();
     const double lo_n = std::max(1, low_sum_.iterations), hi_n = std::max(1, high_sum_.iterations);
     const double rate = wall > log_start_wall_ ? double(total_steps_ - log_start_step_) / (wall - log_start_wall_) : 0;
-    std::fprintf(train_csv_, "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.1f,%.1f\n", (long long)total_steps_,
+    std::fprintf(csv_[kTrainCsv], "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.1f,%.1f\n", (long long)total_steps_,
                  (long long)episodes_, low_sum_.critic_loss / lo_n, low_sum_.actor_loss / lo_n,
                  low_sum_.mean_q / lo_n, high_sum_.critic_loss / hi_n, high_sum_.actor_loss / hi_n,
                  high_sum_.mean_q / hi_n, high_sum_.relabeled_changed, high_sum_.gp_fits,
                  high_sum_.gp_fit_failures, rate, wall);
-    std::fflush(train_csv_);
+    std::fflush(csv_[kTrainCsv]);
     low_sum_ = LowStats();
     high_sum_ = HighStats();
     log_start_step_ = total_steps_;
@@ -310,9 +330,22 @@ void Trainer::write_train_row() {
 }
 
 void Trainer::write_eval_row(const EvalResult& r) {
-    std::fprintf(eval_csv_, "%lld,%.6g,%.6g,%.6g,%.6g,%.1f\n", (long long)total_steps_, r.success_rate,
+    std::fprintf(csv_[kEvalCsv], "%lld,%.6g,%.6g,%.6g,%.6g,%.1f\n", (long long)total_steps_, r.success_rate,
                  r.mean_return, r.mean_final_distance, r.reachability, wall_seconds());
-    std::fflush(eval_csv_);
+    std::fflush(csv_[kEvalCsv]);
+    std::fprintf(csv_[kTimingCsv], "%lld,%lld,%.6f\n", (long long)total_steps_, (long long)high_decisions_,
+                 high_decision_seconds_);
+    std::fflush(csv_[kTimingCsv]);
+    // the first evaluation episode's path: achieved goal and the active subgoal's target
+    const TaskMap map = eval_task_->map();
+    const int dx = map.trace_dims[0], dy = map.trace_dims[1], G = shape_.subgoal_dim;
+    for (size_t row = 0; row < trace_.size() / size_t(2 * G); ++row) {
+        const float* achieved = trace_.data() + row * 2 * G;
+        const float* target = achieved + G;
+        std::fprintf(csv_[kTraceCsv], "%lld,%zu,%.5g,%.5g,%.5g,%.5g\n", (long long)total_steps_, row + 1, achieved[dx],
+                     achieved[dy], target[dx], target[dy]);
+    }
+    std::fflush(csv_[kTraceCsv]);
 }
 
 EvalResult Trainer::evaluate(int64_t index) {
@@ -340,6 +373,7 @@ EvalResult Trainer::evaluate(int64_t index) {
         propose();
         bool success = false;
         double ret = 0;
+        if (e == 0) trace_.clear();
         for (int t = 1;; ++t) {
             std::copy(task.observation(), task.observation() + S, obs.begin());
             std::copy(task.achieved_goal(), task.achieved_goal() + G, ag.begin());
@@ -349,6 +383,10 @@ EvalResult Trainer::evaluate(int64_t index) {
             ret += r.reward;
             controller_->next_subgoal(ag.data(), subgoal.data(), task.achieved_goal(), next.data());
             std::swap(subgoal, next);
+            if (e == 0) {
+                trace_.insert(trace_.end(), task.achieved_goal(), task.achieved_goal() + G);
+                trace_.insert(trace_.end(), target.begin(), target.end());
+            }
             if (t % c == 0) {
                 reach_sum += norm_diff(target.data(), task.achieved_goal(), G);
                 ++reach_n;

@@ -54,6 +54,9 @@ struct TrainProgress {
 
 class Trainer {
 public:
+    // the run folder's CSV files (names and headers in trainer.cpp)
+    enum CsvFile { kEvalCsv, kTrainCsv, kTimingCsv, kTraceCsv, kCsvCount };
+
     explicit Trainer(const TrainConfig& config);
     ~Trainer();
 
@@ -101,8 +104,13 @@ private:
 
     TrainProgress progress_;
     double t_start_ = 0;
-    FILE* eval_csv_ = nullptr;
-    FILE* train_csv_ = nullptr;
+    FILE* csv_[kCsvCount] = {};
+    // per step of the first episode of the last evaluation: achieved goal (G) then the
+    // active subgoal's target (G)
+    std::vector<float> trace_;
+    // high-level decisions during training and their wall time (checkpointed)
+    int64_t high_decisions_ = 0;
+    double high_decision_seconds_ = 0;
 
     // episode buffers (sized once)
     std::vector<float> obs_, obs2_, ag_, ag2_, subgoal_, next_subgoal_, action_;
