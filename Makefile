@@ -4,6 +4,10 @@
 #   make EMBED=1    constrained build of core nn gp diffusion: no OpenMP, no MuJoCo,
 #                   -Os, no exceptions/RTTI; outputs under lib/embed and bin/embed
 #   make bench      build bin/bench
+#   make sanitize   the tests and the programs they run (bin/train, bin/envs) built with
+#                   AddressSanitizer and UndefinedBehaviorSanitizer (-O1) under build/sanitize,
+#                   lib/sanitize and bin/sanitize, then the suite run from build/sanitize/root, whose
+#                   bin/ is bin/sanitize, so tests that run "bin/train" run the sanitized one
 # Each layer is a folder whose *.cpp files make one static library; tests/test_*.cpp are one
 # binary each, apps/*.cpp one program each in bin/, bench/*.cpp together make bin/bench.
 
@@ -19,6 +23,14 @@ ifeq ($(EMBED),1)
   LAYERS   := core nn gp diffusion
   CXXFLAGS := $(CXXSTD) $(WARN) -Wno-unknown-pragmas -Os -fno-exceptions -fno-rtti $(INCLUDES) -DHIDI_EMBED=1
   LDLIBS   := -lm
+else ifeq ($(SANITIZE),1)
+  SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer
+  BUILD    := build/sanitize
+  LIBDIR   := lib/sanitize
+  BINDIR   := bin/sanitize
+  LAYERS   := core nn gp diffusion env rl
+  CXXFLAGS := $(CXXSTD) $(WARN) -O1 -g -fopenmp $(SANFLAGS) $(INCLUDES)
+  LDLIBS   := -lmujoco -fopenmp -lm $(SANFLAGS)
 else
   BUILD    := build/full
   LIBDIR   := lib
@@ -50,7 +62,7 @@ TEST_BINS  := $(patsubst tests/%.cpp,$(BINDIR)/tests/%,$(TEST_SRCS))
 APP_BINS   := $(patsubst apps/%.cpp,$(BINDIR)/%,$(APP_SRCS))
 BENCH_BIN  := $(if $(BENCH_SRCS),$(BINDIR)/bench)
 
-.PHONY: all libs tests bench test embed clean
+.PHONY: all libs tests bench test embed sanitize sanitize-build clean
 all: libs $(APP_BINS) $(BENCH_BIN) $(TEST_BINS)
 libs: $(LIB_FILES)
 tests: $(TEST_BINS)
@@ -86,6 +98,18 @@ embed:
 
 test: all embed
 	@sh tests/run_all.sh
+
+# the sanitized build: the tests and the two programs they run, nothing else
+sanitize-build: $(TEST_BINS) $(BINDIR)/train $(BINDIR)/envs
+
+SAN_ROOT := build/sanitize/root
+sanitize:
+	$(MAKE) SANITIZE=1 sanitize-build
+	@mkdir -p $(SAN_ROOT)
+	@ln -sfn ../../../bin/sanitize $(SAN_ROOT)/bin
+	@ln -sfn ../../../tests $(SAN_ROOT)/tests
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	    sh $(SAN_ROOT)/tests/run_all.sh
 
 clean:
 	rm -rf build lib bin

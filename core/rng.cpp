@@ -1,6 +1,7 @@
 #include "core/rng.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace {
 
@@ -85,11 +86,18 @@ Rng Rng::split() {
 }
 
 RngState Rng::state() const {
+    // zeroed first, so the padding is zero too when the struct is saved as bytes
     RngState st;
+    std::memset(&st, 0, sizeof st);
     for (int i = 0; i < 4; ++i) st.s[i] = s_[i];
     st.spare = spare_;
     st.has_spare = has_spare_ ? 1u : 0u;
     return st;
+}
+
+bool rng_state_valid(const RngState& st) {
+    const bool zero_stream = (st.s[0] | st.s[1] | st.s[2] | st.s[3]) == 0;
+    return !zero_stream && st.has_spare <= 1 && std::isfinite(st.spare);
 }
 
 void Rng::set_state(const RngState& st) {

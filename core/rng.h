@@ -35,13 +35,17 @@ public:
     Rng split();                           // a new independent stream derived from this one
 
     RngState state() const;                // exact save/restore
-    void set_state(const RngState& st);
+    void set_state(const RngState& st);    // st must pass rng_state_valid
 
 private:
     uint64_t s_[4];
     double spare_ = 0.0;
     bool has_spare_ = false;
 };
+
+// whether st can come from Rng::state(): not the all-zero stream (every draw would be 0 and
+// normal() would never return), has_spare 0 or 1, a finite spare. Check states read from files.
+bool rng_state_valid(const RngState& st);
 
 // log(x) for x > 0, computed with plain IEEE arithmetic (same bits on every machine).
 double det_log(double x);

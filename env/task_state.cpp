@@ -31,7 +31,7 @@ struct Reader {
             ok = false;
             return;
         }
-        std::memcpy(values, p, n);
+        if (n) std::memcpy(values, p, n);   // values may be null when count is 0
         p += n;
         left -= n;
     }
@@ -100,6 +100,10 @@ bool task_state_from_bytes(const uint8_t* data, size_t size, TaskState* s, std::
     r.get(&t.rng.has_spare, 1);
     if (!r.ok || r.left != 0) {
         if (error) *error = "task state: truncated or trailing bytes";
+        return false;
+    }
+    if (reached > 1 || !rng_state_valid(t.rng)) {
+        if (error) *error = "task state: invalid reached flag or random stream state";
         return false;
     }
     t.reached = reached != 0;

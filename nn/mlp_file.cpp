@@ -20,7 +20,7 @@ std::string sizes_text(const std::vector<int64_t>& sizes) {
 bool check_activation(const TensorFile& file, const std::string& name, Activation expected,
                       std::string* error) {
     const TensorEntry* e = file.find(name);
-    if (!e || e->dtype != DType::u8) {
+    if (!e || e->dtype != DType::u8 || e->shape.size() != 1) {
         *error = "missing or malformed entry '" + name + "'";
         return false;
     }
