@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -146,32 +147,34 @@ void Trainer::resume(const std::string& folder) {
     saved.out = config_.out;   // a run folder may be moved or copied
     if (train_config_text(saved) != train_config_text(config_))
         fail("was written by a different configuration than " + folder + "/config.txt");
-    int64_t counters[8];
-    if (!f.read_i64("trainer/counters", counters, {8}, &error)) fail(error);
+    int64_t counters[13];
+    if (!f.read_i64("trainer/counters", counters, {13}, &error)) fail(error);
+    for (int64_t c : counters)
+        if (c < 0 || c > (int64_t(1) << 50)) fail("trainer/counters holds an impossible value");
+    for (int i = 7; i < 12; ++i)
+        if (counters[i] > INT32_MAX) fail("trainer/counters holds an impossible value");
     total_steps_ = counters[0], episodes_ = counters[1], evals_done_ = counters[2];
     next_eval_ = counters[3], next_checkpoint_ = counters[4], next_log_ = counters[5];
     log_start_step_ = counters[6];
     high_sum_.relabeled_changed = int(counters[7]);
+    low_sum_.iterations = int(counters[8]);
+    high_sum_.iterations = int(counters[9]);
+    high_sum_.gp_fits = int(counters[10]), high_sum_.gp_fit_failures = int(counters[11]);
+    high_decisions_ = counters[12];
     double sums[9];
     if (!f.read_f64("trainer/sums", sums, {9}, &error)) fail(error);
+    for (double v : sums)
+        if (!std::isfinite(v)) fail("trainer/sums holds a non-finite value");
     wall_before_ = sums[0], log_start_wall_ = sums[1];
     low_sum_.critic_loss = sums[2], low_sum_.actor_loss = sums[3], low_sum_.mean_q = sums[4];
     high_sum_.critic_loss = sums[5], high_sum_.actor_loss = sums[6], high_sum_.mean_q = sums[7];
-    low_sum_.iterations = int(sums[8]);
-    int64_t high_iterations = 0;
-    if (!f.read_i64("trainer/high_iterations", &high_iterations, {1}, &error)) fail(error);
-    high_sum_.iterations = int(high_iterations);
-    int64_t gp_counts[2];
-    if (!f.read_i64("trainer/high_gp_counts", gp_counts, {2}, &error)) fail(error);
-    high_sum_.gp_fits = int(gp_counts[0]), high_sum_.gp_fit_failures = int(gp_counts[1]);
+    high_decision_seconds_ = sums[8];
     RngState st;
     if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
+    if (!rng_state_valid(st)) fail("trainer/rng is not a valid random stream state");
     rng_.set_state(st);
     int64_t csv_bytes[kCsvCount];
     if (!f.read_i64("trainer/csv_bytes", csv_bytes, {uint64_t(kCsvCount)}, &error)) fail(error);
-    double decisions[2];
-    if (!f.read_f64("trainer/high_decisions", decisions, {2}, &error)) fail(error);
-    high_decisions_ = int64_t(decisions[0]), high_decision_seconds_ = decisions[1];
     if (!controller_->td3().load(f, "low", &error) || !manager_->load(f, "high", &error) ||
         !low_buffer_->load(f, "replay/low", &error) || !high_buffer_->load(f, "replay/high", &error))
         fail(error);
@@ -191,17 +194,24 @@ void Trainer::save_checkpoint() {
     w.add_i64("meta/format", &format, {1});
     const std::string cfg = train_config_text(config_);
     w.add_bytes("meta/config", cfg.data(), cfg.size());
-    const int64_t counters[8] = {total_steps_, episodes_,     evals_done_,     next_eval_,
-                                 next_checkpoint_, next_log_, log_start_step_, high_sum_.relabeled_changed};
-    w.add_i64("trainer/counters", counters, {8});
-    const double sums[9] = {wall_seconds(),         log_start_wall_,       low_sum_.critic_loss,
-                            low_sum_.actor_loss,    low_sum_.mean_q,       high_sum_.critic_loss,
-                            high_sum_.actor_loss,   high_sum_.mean_q,      double(low_sum_.iterations)};
+    const int64_t counters[13] = {total_steps_,
+                                  episodes_,
+                                  evals_done_,
+                                  next_eval_,
+                                  next_checkpoint_,
+                                  next_log_,
+                                  log_start_step_,
+                                  high_sum_.relabeled_changed,
+                                  low_sum_.iterations,
+                                  high_sum_.iterations,
+                                  high_sum_.gp_fits,
+                                  high_sum_.gp_fit_failures,
+                                  high_decisions_};
+    w.add_i64("trainer/counters", counters, {13});
+    const double sums[9] = {wall_seconds(),       log_start_wall_,      low_sum_.critic_loss,
+                            low_sum_.actor_loss,  low_sum_.mean_q,      high_sum_.critic_loss,
+                            high_sum_.actor_loss, high_sum_.mean_q,     high_decision_seconds_};
     w.add_f64("trainer/sums", sums, {9});
-    const int64_t high_iterations = high_sum_.iterations;
-    w.add_i64("trainer/high_iterations", &high_iterations, {1});
-    const int64_t gp_counts[2] = {high_sum_.gp_fits, high_sum_.gp_fit_failures};
-    w.add_i64("trainer/high_gp_counts", gp_counts, {2});
     const RngState st = rng_.state();
     w.add_bytes("trainer/rng", &st, sizeof st);
     int64_t csv_bytes[kCsvCount];
@@ -210,8 +220,6 @@ void Trainer::save_checkpoint() {
         csv_bytes[i] = file_size(folder_ + "/" + kCsv[i].name);
     }
     w.add_i64("trainer/csv_bytes", csv_bytes, {uint64_t(kCsvCount)});
-    const double decisions[2] = {double(high_decisions_), high_decision_seconds_};
-    w.add_f64("trainer/high_decisions", decisions, {2});
     controller_->td3().save(&w, "low");
     manager_->save(&w, "high");
     low_buffer_->save(&w, "replay/low");
