@@ -2,6 +2,8 @@
 //   bin/train [--env NAME] [--method hiro] [--seed N] [--steps N] [--out DIR] [options...]
 //   bin/train --config FILE [options...]      key = value lines, flags after it override
 //   bin/train --resume DIR [--steps N] [--threads N]
+//   bin/train --resume DIR --export-policy FILE   the checkpoint's policy to FILE, then exit
+// Every run ends by writing DIR/policy.bin (diffusion/policy.h), and FILE too when given.
 // See --help for every option with its default. Bad input: a message and exit code 2.
 #include <cerrno>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #endif
 
 #include "env/task.h"
+#include "rl/policy_export.h"
 #include "rl/progress_bar.h"
 #include "rl/train_config.h"
 #include "rl/trainer.h"
@@ -38,6 +41,9 @@ void print_help() {
         "  --resume DIR                    continue the run in DIR from its checkpoint\n"
         "                                  (only --steps and --threads may change)\n"
         "  --force                         replace a run folder that already holds a run\n"
+        "  --export-policy FILE            also write the embeddable policy to FILE at the end\n"
+        "                                  (with --resume: export the checkpoint's, then exit);\n"
+        "                                  every run ends by writing DIR/policy.bin\n"
         "  --list-envs                     list the tasks and exit\n"
         "  --help                          this text\n\n"
         "options (default shown):\n%s\ntask options:\n%s\n",
@@ -92,7 +98,7 @@ std::string read_text(const std::string& path) {
 
 int main(int argc, char** argv) {
     TrainConfig config;
-    std::string resume_dir;
+    std::string resume_dir, export_path;
     bool force = false;
     try {
         // options in order; --config applies where it stands
@@ -117,7 +123,7 @@ int main(int argc, char** argv) {
             bool has_value = eq != std::string::npos;
             if (has_value) value = key.substr(eq + 1), key = key.substr(0, eq);
             bool takes_value = true;
-            const bool special = key == "config" || key == "resume";
+            const bool special = key == "config" || key == "resume" || key == "export-policy";
             if (!special && !find_train_option(key, &takes_value))
                 throw BadInput("unknown option '--" + key + "' (see --help)");
             if (!has_value) {
@@ -133,6 +139,8 @@ int main(int argc, char** argv) {
                 if (!read_train_config_file(value, config, &error)) throw BadInput(error);
             } else if (key == "resume") {
                 resume_dir = value;
+            } else if (key == "export-policy") {
+                export_path = value;
             } else {
                 if (!set_train_option(config, key, value, &error)) throw BadInput(error);
                 overrides.emplace_back(key, value);
@@ -176,6 +184,13 @@ int main(int argc, char** argv) {
             trainer->start(folder);
         } else {
             trainer->resume(folder);
+            if (!export_path.empty()) {
+                std::string error;
+                if (!export_policy(*trainer, export_path, &error)) throw BadInput(error);
+                std::printf("train: policy of %s (step %lld) written to %s\n", folder.c_str(),
+                            (long long)trainer->steps_done(), export_path.c_str());
+                return 0;
+            }
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "train: %s\n", e.what());
@@ -206,10 +221,13 @@ int main(int argc, char** argv) {
             }
         });
         bar.finish();
+        std::string error;
+        for (const std::string& path : {folder + "/policy.bin", export_path})
+            if (!path.empty() && !export_policy(*trainer, path, &error)) throw std::runtime_error(error);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "\ntrain: %s (the last checkpoint in %s is intact)\n", e.what(), folder.c_str());
         return 1;
     }
-    std::printf("train: done, %lld steps; eval.csv and checkpoint.bin in %s/\n", (long long)config.steps, folder.c_str());
+    std::printf("train: done, %lld steps; eval.csv, checkpoint.bin and policy.bin in %s/\n", (long long)config.steps, folder.c_str());
     return 0;
 }

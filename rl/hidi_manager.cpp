@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "diffusion/denoiser_file.h"
+#include "diffusion/policy.h"
 #include "nn/mlp_file.h"
 #include "rl/controller.h"
 #include "rl/hiro_manager.h"
@@ -390,6 +391,22 @@ void HidiManager::save(TensorFileWriter* writer, const std::string& prefix) cons
     writer->add_i64(prefix + "/gp_data/ring", ring, {2});
     writer->add_f64(prefix + "/gp_data/x", gp_x_.data(), {uint64_t(gp_size_), uint64_t(input_dim_)});
     writer->add_f64(prefix + "/gp_data/y", gp_y_.data(), {uint64_t(gp_size_), uint64_t(shape_.subgoal_dim)});
+}
+
+void HidiManager::export_policy(TensorFileWriter* writer, const std::string& prefix) const {
+    // the rule propose applies when not exploring
+    int64_t selection = kSelectNone;
+    if (hidi_.eval_selection && variant_.selection == SubgoalSelection::gp_mean) selection = kSelectGpMean;
+    if (hidi_.eval_selection && variant_.selection == SubgoalSelection::uniform) selection = kSelectUniform;
+    const bool gp_fitted = selection == kSelectGpMean && gp_ && gp_->fitted();
+    const int64_t kind[3] = {variant_.diffusion ? kHighDiffusion : kHighTd3, selection, gp_fitted ? 1 : 0};
+    writer->add_i64(prefix + "/kind", kind, {3});
+    writer->add_f64(prefix + "/epsilon", &hidi_.epsilon, {1});
+    if (variant_.diffusion)
+        denoiser_export(denoiser_, actor_.values(), prefix + "/actor", writer);
+    else
+        mlp_export(policy_, actor_.values(), prefix + "/actor", writer);
+    if (gp_fitted) gp_->posterior().save(prefix + "/gp", writer);
 }
 
 bool HidiManager::load(const TensorFile& file, const std::string& prefix, std::string* error) {

@@ -129,6 +129,7 @@ public:
     void save(TensorFileWriter* writer, const std::string& prefix) const override;
     // false with *error set, changing nothing, when an entry is missing or does not match
     bool load(const TensorFile& file, const std::string& prefix, std::string* error) override;
+    void export_policy(TensorFileWriter* writer, const std::string& prefix) const override;
 
     // the pieces of an iteration (tests, benchmarks); x (B x (S + goal_dim)) manager inputs,
     // subgoal (B x G) relabeled subgoals, B <= the manager batch:

@@ -43,4 +43,8 @@ public:
     // everything needed to continue bit for bit, under prefix
     virtual void save(TensorFileWriter* writer, const std::string& prefix) const = 0;
     virtual bool load(const TensorFile& file, const std::string& prefix, std::string* error) = 0;
+
+    // the evaluation-mode acting of this high level under prefix, in the entries of the
+    // embeddable policy file (diffusion/policy.h: P/kind, P/epsilon, P/actor, P/gp)
+    virtual void export_policy(TensorFileWriter* writer, const std::string& prefix) const = 0;
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "diffusion/policy.h"
+#include "nn/mlp_file.h"
 #include "rl/controller.h"
 
 HiroCorrectionConfig hiro_correction_config(const HrlShape& shape, const TrainConfig& config) {
@@ -75,6 +77,14 @@ HighStats HiroManager::train(const HighReplayBuffer& buffer, const Td3& controll
 }
 
 void HiroManager::save(TensorFileWriter* writer, const std::string& prefix) const { td3_.save(writer, prefix); }
+
+void HiroManager::export_policy(TensorFileWriter* writer, const std::string& prefix) const {
+    const int64_t kind[3] = {kHighTd3, kSelectNone, 0};
+    writer->add_i64(prefix + "/kind", kind, {3});
+    const double epsilon = 0.0;
+    writer->add_f64(prefix + "/epsilon", &epsilon, {1});
+    mlp_export(td3_.actor(), td3_.actor_params().values(), prefix + "/actor", writer);
+}
 
 bool HiroManager::load(const TensorFile& file, const std::string& prefix, std::string* error) {
     return td3_.load(file, prefix, error);

@@ -24,6 +24,7 @@ public:
                     Rng* rng) override;
     void save(TensorFileWriter* writer, const std::string& prefix) const override;
     bool load(const TensorFile& file, const std::string& prefix, std::string* error) override;
+    void export_policy(TensorFileWriter* writer, const std::string& prefix) const override;
 
 private:
     HrlShape shape_;

@@ -73,6 +73,12 @@ public:
 
     int64_t steps_done() const { return total_steps_; }
     const HrlShape& shape() const { return shape_; }
+    const TrainConfig& config() const { return config_; }
+    // the agent's two levels (the embeddable policy export, tests)
+    Controller& controller() { return *controller_; }
+    const Controller& controller() const { return *controller_; }
+    HighLevel& high_level() { return *manager_; }
+    const HighLevel& high_level() const { return *manager_; }
 
 private:
     void run_episode();
