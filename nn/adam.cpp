@@ -47,3 +47,25 @@ void Adam::step(ParamStore* store) {
     f.bias2_sqrt = float(std::sqrt(bias2));
     adam_update(f, store->grads(), store->values(), m.data(), v.data(), store->size());
 }
+
+void adam_save(const Adam& adam, const std::string& prefix, TensorFileWriter* writer) {
+    writer->add_f32(prefix + "/m", adam.m.data(), {uint64_t(adam.m.size())});
+    writer->add_f32(prefix + "/v", adam.v.data(), {uint64_t(adam.v.size())});
+    const int64_t step = adam.step_count;
+    writer->add_i64(prefix + "/step", &step, {1});
+}
+
+bool adam_load(const TensorFile& file, const std::string& prefix, Adam* adam, std::string* error) {
+    const uint64_t n = adam->m.size();
+    int64_t step = 0;
+    if (!file.read_f32(prefix + "/m", adam->m.data(), {n}, error) ||
+        !file.read_f32(prefix + "/v", adam->v.data(), {n}, error) ||
+        !file.read_i64(prefix + "/step", &step, {1}, error))
+        return false;
+    if (step < 0) {
+        if (error) *error = prefix + "/step: negative step count";
+        return false;
+    }
+    adam->step_count = step;
+    return true;
+}

@@ -11,7 +11,10 @@
 // The state (step_count, m, v) is public for checkpointing.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include "core/tensor_file.h"
 
 #include "nn/params.h"
 
@@ -35,3 +38,9 @@ struct Adam {
     // one update of store's values from its gradients; store->size() must equal m.size()
     void step(ParamStore* store);
 };
+
+// checkpoint entries under prefix: <prefix>/m, <prefix>/v f32 (param_count), <prefix>/step i64 (1)
+void adam_save(const Adam& adam, const std::string& prefix, TensorFileWriter* writer);
+// reads them into *adam (already sized for its store); false with *error set on a missing or
+// mismatched entry or a negative step count
+bool adam_load(const TensorFile& file, const std::string& prefix, Adam* adam, std::string* error);

@@ -8,7 +8,6 @@
 #include "diffusion/policy.h"
 #include "nn/mlp_file.h"
 #include "rl/controller.h"
-#include "rl/hiro_manager.h"
 
 namespace {
 
@@ -17,25 +16,6 @@ bool fail(std::string* error, const std::string& message) {
     return false;
 }
 
-void save_adam(const Adam& adam, const std::string& prefix, TensorFileWriter* writer) {
-    writer->add_f32(prefix + "/m", adam.m.data(), {uint64_t(adam.m.size())});
-    writer->add_f32(prefix + "/v", adam.v.data(), {uint64_t(adam.v.size())});
-    const int64_t step = adam.step_count;
-    writer->add_i64(prefix + "/step", &step, {1});
-}
-
-// reads the moments and step count into *adam (already sized for its store)
-bool load_adam(const TensorFile& file, const std::string& prefix, Adam* adam, std::string* error) {
-    const uint64_t n = adam->m.size();
-    int64_t step = 0;
-    if (!file.read_f32(prefix + "/m", adam->m.data(), {n}, error) ||
-        !file.read_f32(prefix + "/v", adam->v.data(), {n}, error) ||
-        !file.read_i64(prefix + "/step", &step, {1}, error))
-        return false;
-    if (step < 0) return fail(error, prefix + "/step: negative step count");
-    adam->step_count = step;
-    return true;
-}
 
 DenoiserConfig denoiser_config(const HrlShape& shape, const HidiConfig& h) {
     DenoiserConfig c;
@@ -119,7 +99,6 @@ double dpg_loss(const float* qa, const float* qb, int B, float weight, float* dq
 HidiManager::HidiManager(const HrlShape& shape, const TrainConfig& config, const Td3& controller, Rng* rng)
     : shape_(shape),
       hidi_(config.hidi),
-      correct_(config.correction && shape.relative),
       batch_size_(config.high.batch),
       input_dim_(shape.high_input_dim()),
       policy_noise_(float(config.high.policy_noise)),
@@ -156,11 +135,7 @@ HidiManager::HidiManager(const HrlShape& shape, const TrainConfig& config, const
         gp_x_.resize(size_t(hidi_.gp_data) * in);
         gp_y_.resize(size_t(hidi_.gp_data) * G);
     }
-    if (correct_) correction_ = HiroCorrection(hiro_correction_config(shape, config), controller);
-    x_.resize(size_t(B) * in);
-    x2_.resize(size_t(B) * in);
-    relabeled_.resize(size_t(B) * G);
-    chosen_.resize(size_t(B));
+    batch_ = ManagerBatch(shape, config, controller);
     target_g_.resize(size_t(B) * G);
     sample_.resize(size_t(B) * G);
     x0_.resize(size_t(B) * G);
@@ -347,24 +322,18 @@ void HidiManager::after_env_step(int64_t steps, Rng* rng, HighStats* stats) {
 HighStats HidiManager::train(const HighReplayBuffer& buffer, const Td3& controller, int iterations, Rng* rng) {
     HighStats stats;
     if (buffer.size() == 0) return stats;
-    if (batch_.index.empty()) batch_ = buffer.make_batch(batch_size_);
     const int B = batch_size_;
     for (int it = 0; it < iterations; ++it) {
-        buffer.sample(B, rng, &batch_);
-        manager_inputs(shape_, batch_, B, x_.data(), x2_.data());
-        const float* subgoals = batch_.subgoal.data();
-        if (correct_) {
-            correction_.relabel(controller, subgoals, batch_.next_state.data(), batch_.states.data(),
-                                batch_.actions.data(), B, rng, relabeled_.data(), chosen_.data());
-            for (int b = 0; b < B; ++b) stats.relabeled_changed += chosen_[size_t(b)] != 0;
-            subgoals = relabeled_.data();
-        }
-        target_subgoals(x2_.data(), B, rng);
-        const CriticStats c = critic_.update(x_.data(), subgoals, batch_.reward.data(), x2_.data(),
-                                             batch_.done.data(), target_g_.data(), B);
-        const HidiActorLoss a = actor_update(x_.data(), subgoals, B, rng);
+        batch_.sample(buffer, controller, rng, &stats);
+        const float* x = batch_.x();
+        const float* x2 = batch_.x2();
+        const float* subgoals = batch_.subgoals();
+        const HighBatch& t = batch_.transitions();
+        target_subgoals(x2, B, rng);
+        const CriticStats c = critic_.update(x, subgoals, t.reward.data(), x2, t.done.data(), target_g_.data(), B);
+        const HidiActorLoss a = actor_update(x, subgoals, B, rng);
         critic_.soft_update_target();
-        if (gp_) add_gp_pairs(x_.data(), subgoals, B);
+        if (gp_) add_gp_pairs(x, subgoals, B);
         stats.critic_loss += c.loss;
         stats.actor_loss += a.total;
         stats.mean_q += c.mean_q1;
@@ -381,7 +350,7 @@ void HidiManager::save(TensorFileWriter* writer, const std::string& prefix) cons
         mlp_export(policy_, actor_.values(), prefix + "/actor", writer);
         mlp_export(policy_, target_.values(), prefix + "/actor_target", writer);
     }
-    save_adam(actor_adam_, prefix + "/actor_adam", writer);
+    adam_save(actor_adam_, prefix + "/actor_adam", writer);
     critic_.save(writer, prefix + "/critic");
     const int64_t counters[4] = {updates_, ema_updates_, gp_fits_, gp_failures_};
     writer->add_i64(prefix + "/counters", counters, {4});
@@ -420,7 +389,7 @@ bool HidiManager::load(const TensorFile& file, const std::string& prefix, std::s
                              : mlp_import(policy_, file, prefix + "/actor", actor.values(), error) &&
                                    mlp_import(policy_, file, prefix + "/actor_target", target.values(), error);
     int64_t counters[4] = {0, 0, 0, 0};
-    if (!nets_ok || !load_adam(file, prefix + "/actor_adam", &adam, error) ||
+    if (!nets_ok || !adam_load(file, prefix + "/actor_adam", &adam, error) ||
         !critic.load(file, prefix + "/critic", error) ||
         !file.read_i64(prefix + "/counters", counters, {4}, error))
         return false;

@@ -65,9 +65,9 @@
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "nn/params.h"
-#include "rl/hiro_correction.h"
 #include "rl/high_level.h"
 #include "rl/hrl_shape.h"
+#include "rl/manager_batch.h"
 #include "rl/td3.h"
 #include "rl/train_config.h"
 
@@ -176,7 +176,6 @@ private:
     HrlShape shape_;
     HidiVariant variant_;
     HidiConfig hidi_;
-    bool correct_;
     int batch_size_, input_dim_;
     float policy_noise_, noise_clip_, tau_;
     TwinCritic critic_;
@@ -200,11 +199,7 @@ private:
     // counters (checkpointed)
     int64_t updates_ = 0, ema_updates_ = 0, gp_fits_ = 0, gp_failures_ = 0;
     // one iteration's data
-    HiroCorrection correction_;
-    HighBatch batch_;
-    std::vector<float> x_, x2_;        // (B x in) manager inputs
-    std::vector<float> relabeled_;     // (B x G)
-    std::vector<int> chosen_;          // (B)
+    ManagerBatch batch_;
     std::vector<float> target_g_;      // (B x G) target subgoals
     std::vector<float> sample_;        // (B x G) a chain's output in [-1, 1]
     std::vector<float> x0_;            // (B x G) relabeled subgoals / bound

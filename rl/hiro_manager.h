@@ -3,17 +3,10 @@
 #pragma once
 #include <vector>
 
-#include "rl/hiro_correction.h"
 #include "rl/high_level.h"
 #include "rl/hrl_shape.h"
+#include "rl/manager_batch.h"
 #include "rl/train_config.h"
-
-// the correction's settings for a run (used by every high level that relabels)
-HiroCorrectionConfig hiro_correction_config(const HrlShape& shape, const TrainConfig& config);
-
-// x (B x (S + goal_dim)) = [state with the manager's zeroed indices set to 0 | goal] of a batch,
-// and x2 the same for the next states
-void manager_inputs(const HrlShape& shape, const HighBatch& batch, int B, float* x, float* x2);
 
 class HiroManager : public HighLevel {
 public:
@@ -28,12 +21,6 @@ public:
 
 private:
     HrlShape shape_;
-    bool correct_;
-    int batch_size_;
     Td3 td3_;
-    HiroCorrection correction_;
-    HighBatch batch_;
-    std::vector<float> x_, x2_;        // (B x (S + goal_dim)) manager inputs
-    std::vector<float> relabeled_;     // (B x G)
-    std::vector<int> chosen_;          // (B)
+    ManagerBatch batch_;
 };

@@ -18,31 +18,6 @@ void check_config(const Td3Config& c) {
     if (c.max_batch <= 0) throw std::runtime_error("Td3: max_batch must be positive");
 }
 
-bool fail(std::string* error, const std::string& message) {
-    if (error) *error = message;
-    return false;
-}
-
-void save_adam(const Adam& adam, const std::string& prefix, TensorFileWriter* writer) {
-    writer->add_f32(prefix + "/m", adam.m.data(), {uint64_t(adam.m.size())});
-    writer->add_f32(prefix + "/v", adam.v.data(), {uint64_t(adam.v.size())});
-    const int64_t step = adam.step_count;
-    writer->add_i64(prefix + "/step", &step, {1});
-}
-
-// reads the moments and step count into *adam (already sized for its store)
-bool load_adam(const TensorFile& file, const std::string& prefix, Adam* adam,
-               std::string* error) {
-    const uint64_t n = adam->m.size();
-    int64_t step = 0;
-    if (!file.read_f32(prefix + "/m", adam->m.data(), {n}, error) ||
-        !file.read_f32(prefix + "/v", adam->v.data(), {n}, error) ||
-        !file.read_i64(prefix + "/step", &step, {1}, error))
-        return false;
-    if (step < 0) return fail(error, prefix + "/step: negative step count");
-    adam->step_count = step;
-    return true;
-}
 
 }  // namespace
 
@@ -141,7 +116,7 @@ void TwinCritic::save(TensorFileWriter* writer, const std::string& prefix) const
     mlp_export(q2_, params_.values(), prefix + "/q2", writer);
     mlp_export(q1_, target_.values(), prefix + "/target_q1", writer);
     mlp_export(q2_, target_.values(), prefix + "/target_q2", writer);
-    save_adam(adam_, prefix + "/adam", writer);
+    adam_save(adam_, prefix + "/adam", writer);
 }
 
 bool TwinCritic::load(const TensorFile& file, const std::string& prefix, std::string* error) {
@@ -152,7 +127,7 @@ bool TwinCritic::load(const TensorFile& file, const std::string& prefix, std::st
         !mlp_import(q2_, file, prefix + "/q2", params.values(), error) ||
         !mlp_import(q1_, file, prefix + "/target_q1", target.values(), error) ||
         !mlp_import(q2_, file, prefix + "/target_q2", target.values(), error) ||
-        !load_adam(file, prefix + "/adam", &adam, error))
+        !adam_load(file, prefix + "/adam", &adam, error))
         return false;
     params_ = params;
     target_ = target;
@@ -269,7 +244,7 @@ Td3Stats Td3::update(const TransitionBatch& batch, Rng* rng) {
 void Td3::save(TensorFileWriter* writer, const std::string& prefix) const {
     mlp_export(actor_, actor_params_.values(), prefix + "/actor", writer);
     mlp_export(actor_, actor_target_.values(), prefix + "/actor_target", writer);
-    save_adam(actor_adam_, prefix + "/actor_adam", writer);
+    adam_save(actor_adam_, prefix + "/actor_adam", writer);
     critic_.save(writer, prefix + "/critic");
 }
 
@@ -279,7 +254,7 @@ bool Td3::load(const TensorFile& file, const std::string& prefix, std::string* e
     Adam adam = actor_adam_;
     if (!mlp_import(actor_, file, prefix + "/actor", params.values(), error) ||
         !mlp_import(actor_, file, prefix + "/actor_target", target.values(), error) ||
-        !load_adam(file, prefix + "/actor_adam", &adam, error) ||
+        !adam_load(file, prefix + "/actor_adam", &adam, error) ||
         !critic_.load(file, prefix + "/critic", error))
         return false;
     actor_params_ = params;
