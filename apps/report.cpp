@@ -2,17 +2,15 @@
 //   bin/report RUNS_DIR [--at STEPS] [--out DIR] [--seed N] [--resamples N]
 // Writes into DIR (default RUNS_DIR): report.md, results.csv, curves_<task>.svg and
 // subgoals_<task>.svg. Bad input: a message and exit code 2.
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <string>
-#include <sys/stat.h>
 #include <vector>
 
 #include "core/parse.h"
 #include "env/task.h"
+#include "core/files.h"
 #include "rl/report_plots.h"
 #include "rl/report_runs.h"
 #include "rl/report_table.h"
@@ -32,15 +30,6 @@ void print_help() {
         "  --out DIR        where to write (created if missing)\n"
         "  --seed N         seed of the bootstrap resampling (default 1)\n"
         "  --resamples N    bootstrap resamples (default 2000)\n");
-}
-
-void write_file(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out || std::rename(tmp.c_str(), path.c_str()) != 0)
-        throw BadInput(path + ": cannot write: " + std::strerror(errno));
 }
 
 std::string shell_word(const std::string& s) {
@@ -97,14 +86,17 @@ int main(int argc, char** argv) {
         }
         if (runs_dir.empty()) throw BadInput("needs RUNS_DIR (see --help)");
         if (out_dir.empty()) out_dir = runs_dir;
-        if (mkdir(out_dir.c_str(), 0755) != 0 && errno != EEXIST)
-            throw BadInput(out_dir + ": cannot create: " + std::strerror(errno));
+        std::string error;
+        if (!make_dirs(out_dir, &error)) throw BadInput(error);
+        const auto write = [&](const std::string& path, const std::string& text) {
+            if (!write_file_atomic(path, text, &error)) throw BadInput(error);
+        };
 
         const std::vector<RunRecord> runs = read_runs(runs_dir);
         if (runs.empty()) throw BadInput(runs_dir + ": no run folders (config.txt + eval.csv) found");
         const Report rep = build_report(runs, options);
-        write_file(out_dir + "/report.md", report_markdown(rep, command));
-        write_file(out_dir + "/results.csv", report_csv(rep));
+        write(out_dir + "/report.md", report_markdown(rep, command));
+        write(out_dir + "/results.csv", report_csv(rep));
 
         // the pictures of each task
         for (const std::string& task : rep.tasks) {
@@ -112,7 +104,7 @@ int main(int argc, char** argv) {
             for (const RunRecord& r : runs)
                 if (task_label(r.config.task) == task) of_task.push_back(&r);
             const std::string file = task_file_name(task);
-            write_file(out_dir + "/curves_" + file + ".svg", curves_svg(task, of_task, options));
+            write(out_dir + "/curves_" + file + ".svg", curves_svg(task, of_task, options));
 
             // one traced run per method, with its manager period
             const auto env = make_task(of_task.front()->config.task);
@@ -127,7 +119,7 @@ int main(int argc, char** argv) {
                     break;
                 }
             }
-            write_file(out_dir + "/subgoals_" + file + ".svg", subgoals_svg(task, env->map(), traced, periods));
+            write(out_dir + "/subgoals_" + file + ".svg", subgoals_svg(task, env->map(), traced, periods));
         }
         std::printf("report: %zu runs, %zu tasks; wrote %s/report.md, results.csv and the pictures\n", runs.size(),
                     rep.tasks.size(), out_dir.c_str());

@@ -7,7 +7,6 @@
 // once finished, sweep.txt (steps, peak memory, CPU and wall time). --emit writes a Slurm job-array
 // script (OUT/sweep.slurm) or a GNU parallel command file (OUT/sweep.parallel) whose every task is
 // `bin/sweep ... --index K`, the same skip/resume logic for one grid entry. Bad input: exit code 2.
-#include <cerrno>
 #include <climits>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +26,7 @@
 #include <vector>
 
 #include "core/parse.h"
+#include "core/files.h"
 #include "rl/train_config.h"
 
 namespace {
@@ -76,20 +76,6 @@ void print_help() {
         "  --emit slurm       write DIR/sweep.slurm, a job array of the grid (submit with sbatch)\n"
         "  --emit parallel    write DIR/sweep.parallel, one command per line (parallel --jobs N < FILE)\n"
         "  -- ARGS            bin/train options given to every run (e.g. -- --eval-every 1000)\n");
-}
-
-bool exists(const std::string& path) {
-    struct stat st;
-    return stat(path.c_str(), &st) == 0;
-}
-
-void make_dirs(const std::string& path) {
-    for (size_t i = 1; i <= path.size(); ++i) {
-        if (i < path.size() && path[i] != '/') continue;
-        const std::string part = path.substr(0, i);
-        if (mkdir(part.c_str(), 0755) != 0 && errno != EEXIST)
-            throw BadInput(part + ": cannot create: " + std::strerror(errno));
-    }
 }
 
 std::string absolute(const std::string& path) {
@@ -240,8 +226,8 @@ enum class RunState { finished, resumable, restart, fresh };
 
 RunState run_state(const GridEntry& e, int64_t steps) {
     if (finished_steps(e) >= steps) return RunState::finished;
-    if (exists(e.folder + "/checkpoint.bin")) return RunState::resumable;
-    if (exists(e.folder + "/config.txt")) return RunState::restart;   // stopped before its first checkpoint
+    if (path_exists(e.folder + "/checkpoint.bin")) return RunState::resumable;
+    if (path_exists(e.folder + "/config.txt")) return RunState::restart;   // stopped before its first checkpoint
     return RunState::fresh;
 }
 
@@ -272,7 +258,7 @@ std::vector<std::string> train_command(const SweepOptions& o, const GridEntry& e
 
 // starts bin/train for an entry with its output appended to the entry's train.log
 pid_t start_run(const SweepOptions& o, const GridEntry& e, RunState state) {
-    make_dirs(e.folder);
+    if (std::string error; !make_dirs(e.folder, &error)) throw BadInput(error);
     const std::vector<std::string> cmd = train_command(o, e, state);
     const std::string log = e.folder + "/train.log";
     std::fflush(stdout);
@@ -394,7 +380,7 @@ void write_script(const std::string& path, const std::string& text) {
 }
 
 void emit(const SweepOptions& o, const std::vector<GridEntry>& grid, const std::string& self) {
-    make_dirs(o.out);
+    if (std::string error; !make_dirs(o.out, &error)) throw BadInput(error);
     // --index goes before the grid, whose end may be the options passed through to bin/train
     const std::string grid_args = grid_arguments(o);
     if (o.emit == "slurm") {
@@ -451,7 +437,7 @@ int main(int argc, char** argv) {
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     try {
-        make_dirs(o.out);
+        if (std::string error; !make_dirs(o.out, &error)) throw BadInput(error);
         std::vector<size_t> todo;
         size_t skipped = 0;
         for (size_t k = 0; k < grid.size(); ++k) {

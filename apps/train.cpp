@@ -5,14 +5,10 @@
 //   bin/train --resume DIR --export-policy FILE   the checkpoint's policy to FILE, then exit
 // Every run ends by writing DIR/policy.bin (diffusion/policy.h), and FILE too when given.
 // See --help for every option with its default. Bad input: a message and exit code 2.
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
-#include <sys/stat.h>
 #include <unistd.h>
 #include <vector>
 
@@ -20,6 +16,7 @@
 #include <omp.h>
 #endif
 
+#include "core/files.h"
 #include "env/task.h"
 #include "rl/policy_export.h"
 #include "rl/progress_bar.h"
@@ -61,37 +58,6 @@ void list_envs() {
                     i.manager_period, i.episode_length, i.description.c_str());
     }
     std::printf("(bin/envs --list shows bounds as well)\n");
-}
-
-bool exists(const std::string& path) {
-    struct stat st;
-    return stat(path.c_str(), &st) == 0;
-}
-
-void make_dirs(const std::string& path) {
-    for (size_t i = 1; i <= path.size(); ++i) {
-        if (i < path.size() && path[i] != '/') continue;
-        const std::string part = path.substr(0, i);
-        if (mkdir(part.c_str(), 0755) != 0 && errno != EEXIST)
-            throw BadInput(part + ": cannot create the run folder: " + std::strerror(errno));
-    }
-}
-
-void write_text(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out || std::rename(tmp.c_str(), path.c_str()) != 0)
-        throw BadInput(path + ": cannot write: " + std::strerror(errno));
-}
-
-std::string read_text(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw BadInput(path + ": cannot read");
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 }  // namespace
@@ -150,9 +116,11 @@ int main(int argc, char** argv) {
             // the run's own config, with at most the step budget and threads changed
             TrainConfig saved;
             std::string error;
-            if (!exists(resume_dir + "/checkpoint.bin"))
+            if (!path_exists(resume_dir + "/checkpoint.bin"))
                 throw BadInput(resume_dir + ": no checkpoint.bin to resume from");
-            if (!parse_train_config_text(read_text(resume_dir + "/config.txt"), resume_dir + "/config.txt", saved, &error))
+            std::string text;
+            if (!read_file(resume_dir + "/config.txt", &text, &error) ||
+                !parse_train_config_text(text, resume_dir + "/config.txt", saved, &error))
                 throw BadInput(error);
             for (const auto& [key, value] : overrides) {
                 if (key != "steps" && key != "threads")
@@ -172,15 +140,16 @@ int main(int argc, char** argv) {
     try {
         trainer = std::make_unique<Trainer>(config);
         if (resume_dir.empty()) {
-            if (exists(folder + "/config.txt") || exists(folder + "/checkpoint.bin")) {
+            if (path_exists(folder + "/config.txt") || path_exists(folder + "/checkpoint.bin")) {
                 if (!force)
                     throw BadInput(folder + " holds a run already: --resume " + folder +
                                    " continues it, --force replaces it");
                 for (const char* f : {"checkpoint.bin", "eval.csv", "train.csv", "config.txt"})
                     std::remove((folder + "/" + f).c_str());
             }
-            make_dirs(folder);
-            write_text(folder + "/config.txt", train_config_text(config));
+            std::string error;
+            if (!make_dirs(folder, &error) || !write_file_atomic(folder + "/config.txt", train_config_text(config), &error))
+                throw BadInput(error);
             trainer->start(folder);
         } else {
             trainer->resume(folder);
