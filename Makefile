@@ -63,6 +63,8 @@ APP_BINS   := $(patsubst apps/%.cpp,$(BINDIR)/%,$(APP_SRCS))
 BENCH_BIN  := $(if $(BENCH_SRCS),$(BINDIR)/bench)
 
 .PHONY: all libs tests bench test embed sanitize sanitize-build clean
+# keep object files of test and program binaries (they are not intermediates to delete)
+.SECONDARY:
 all: libs $(APP_BINS) $(BENCH_BIN) $(TEST_BINS)
 libs: $(LIB_FILES)
 tests: $(TEST_BINS)
