@@ -45,3 +45,9 @@ bool parse_bool(const std::string& text, bool* out) {
     }
     return false;
 }
+
+std::string strip_option_dashes(const std::string& key) {
+    size_t start = 0;
+    while (start < key.size() && start < 2 && key[start] == '-') ++start;
+    return key.substr(start);
+}

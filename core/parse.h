@@ -12,3 +12,6 @@ bool parse_double(const std::string& text, double* out);    // finite decimal or
 bool parse_int64(const std::string& text, int64_t* out);    // decimal, optional sign
 bool parse_uint64(const std::string& text, uint64_t* out);  // decimal, no sign
 bool parse_bool(const std::string& text, bool* out);        // 1/0, true/false, on/off, yes/no
+
+// an option key without its leading "-" or "--" ("--seed" -> "seed")
+std::string strip_option_dashes(const std::string& key);

@@ -6,12 +6,6 @@
 
 namespace {
 
-std::string strip_dashes(const std::string& key) {
-    size_t start = 0;
-    while (start < key.size() && start < 2 && key[start] == '-') ++start;
-    return key.substr(start);
-}
-
 bool fail(std::string* error, const std::string& message) {
     if (error) *error = message;
     return false;
@@ -26,7 +20,7 @@ const std::vector<std::string>& task_names() {
 }
 
 bool is_task_flag(const std::string& key, bool* takes_value) {
-    const std::string k = strip_dashes(key);
+    const std::string k = strip_option_dashes(key);
     const bool valued = k == "env" || k == "reward" || k == "stochastic" || k == "manual-collision" ||
                         k == "episode-length" || k == "early-stop" || k == "xml";
     if (takes_value) *takes_value = valued;
@@ -34,7 +28,7 @@ bool is_task_flag(const std::string& key, bool* takes_value) {
 }
 
 bool parse_task_flag(TaskConfig& config, const std::string& key, const std::string& value, std::string* error) {
-    const std::string k = strip_dashes(key);
+    const std::string k = strip_option_dashes(key);
     if (k == "env") {
         for (const std::string& n : task_names()) {
             if (n == value) {

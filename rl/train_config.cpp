@@ -203,12 +203,6 @@ const std::vector<Option>& options() {
     return table;
 }
 
-std::string strip_dashes(const std::string& key) {
-    size_t start = 0;
-    while (start < key.size() && start < 2 && key[start] == '-') ++start;
-    return key.substr(start);
-}
-
 const Option* find_option(const std::string& key) {
     for (const Option& o : options())
         if (o.key == key) return &o;
@@ -223,7 +217,7 @@ const std::vector<std::string>& method_names() {
 }
 
 bool find_train_option(const std::string& key, bool* takes_value) {
-    const std::string k = strip_dashes(key);
+    const std::string k = strip_option_dashes(key);
     if (find_option(k)) {
         *takes_value = true;
         return true;
@@ -233,7 +227,7 @@ bool find_train_option(const std::string& key, bool* takes_value) {
 
 bool set_train_option(TrainConfig& config, const std::string& key, const std::string& value,
                       std::string* error) {
-    const std::string k = strip_dashes(key);
+    const std::string k = strip_option_dashes(key);
     if (const Option* o = find_option(k)) {
         if (o->set(config, value)) return true;
         *error = "--" + k + " wants " + o->expects + ", got '" + value + "'";
