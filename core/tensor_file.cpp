@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -189,6 +190,17 @@ constexpr CrcTable make_crc_table() {
 
 constexpr CrcTable kCrcTable = make_crc_table();
 
+// the index of the first non-finite value of n little-endian T values, or -1
+template <class T>
+int64_t first_non_finite(const uint8_t* bytes, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+        T v;
+        std::memcpy(&v, bytes + i * sizeof(T), sizeof(T));
+        if (!std::isfinite(v)) return int64_t(i);
+    }
+    return -1;
+}
+
 }  // namespace
 
 uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t size) {
@@ -222,6 +234,19 @@ void TensorFileWriter::add_bytes(const std::string& name, const void* data, size
     std::vector<uint8_t> bytes;
     if (size) bytes.assign(p, p + size);
     entries_.push_back(make_entry(name, DType::u8, {uint64_t(size)}, std::move(bytes)));
+}
+
+bool all_finite(const std::vector<TensorEntry>& entries, std::string* what) {
+    for (const TensorEntry& e : entries) {
+        int64_t bad = -1;
+        if (e.dtype == DType::f32) bad = first_non_finite<float>(e.bytes.data(), e.bytes.size() / 4);
+        if (e.dtype == DType::f64) bad = first_non_finite<double>(e.bytes.data(), e.bytes.size() / 8);
+        if (bad >= 0) {
+            if (what) *what = "'" + e.name + "' holds a non-finite value (element " + std::to_string(bad) + ")";
+            return false;
+        }
+    }
+    return true;
 }
 
 std::vector<uint8_t> TensorFileWriter::serialize() const {

@@ -37,6 +37,7 @@ public:
     void add_f64(const std::string& name, const double* data, const std::vector<uint64_t>& shape);
     void add_i64(const std::string& name, const int64_t* data, const std::vector<uint64_t>& shape);
     void add_bytes(const std::string& name, const void* data, size_t size);   // shape {size}
+    const std::vector<TensorEntry>& entries() const { return entries_; }
     // the whole file as bytes
     std::vector<uint8_t> serialize() const;
     // writes PATH.tmp, flushes it to disk, renames it to PATH; false with *error set on failure
@@ -65,6 +66,10 @@ private:
     std::vector<TensorEntry> entries_;
     std::string source_;   // the path given to load, to prefix errors ("" after parse)
 };
+
+// false, with the first offending entry and element in *what, if an f32 or f64 entry holds a NaN
+// or an infinity (a checkpoint of a diverged run is refused before it is written, and on load)
+bool all_finite(const std::vector<TensorEntry>& entries, std::string* what);
 
 // CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) of size bytes, continuing from crc
 uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t size);

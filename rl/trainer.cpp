@@ -8,11 +8,13 @@
 #include <stdexcept>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
 
 #include "core/float_env.h"
 #include "core/tensor_file.h"
 #include "rl/hidi_manager.h"
 #include "rl/hiro_manager.h"
+#include "rl/numeric_fault.h"
 
 namespace {
 
@@ -134,6 +136,7 @@ void Trainer::resume(const std::string& folder) {
     std::string error;
     if (!f.load(path, &error)) throw std::runtime_error(error);
     const auto fail = [&](const std::string& what) { throw std::runtime_error(path + ": " + what); };
+    if (!all_finite(f.entries(), &error)) fail("entry " + error);
     int64_t format = 0;
     if (!f.read_i64("meta/format", &format, {1}, &error)) fail(error);
     if (format != kCheckpointFormat) fail("checkpoint format " + std::to_string(format) + " is not supported");
@@ -163,8 +166,6 @@ void Trainer::resume(const std::string& folder) {
     high_decisions_ = counters[12];
     double sums[9];
     if (!f.read_f64("trainer/sums", sums, {9}, &error)) fail(error);
-    for (double v : sums)
-        if (!std::isfinite(v)) fail("trainer/sums holds a non-finite value");
     wall_before_ = sums[0], log_start_wall_ = sums[1];
     low_sum_.critic_loss = sums[2], low_sum_.actor_loss = sums[3], low_sum_.mean_q = sums[4];
     high_sum_.critic_loss = sums[5], high_sum_.actor_loss = sums[6], high_sum_.mean_q = sums[7];
@@ -225,6 +226,7 @@ void Trainer::save_checkpoint() {
     low_buffer_->save(&w, "replay/low");
     high_buffer_->save(&w, "replay/high");
     std::string error;
+    if (!all_finite(w.entries(), &error)) numeric_fault("checkpoint entry " + error + "; it was not written");
     if (!w.write(folder_ + "/checkpoint.bin", &error)) throw std::runtime_error(error);
 }
 
@@ -240,6 +242,7 @@ void Trainer::run(const std::function<void(const TrainProgress&)>& progress) {
 void Trainer::run_episode() {
     const int S = shape_.state_dim, G = shape_.subgoal_dim, A = shape_.action_dim, c = shape_.c;
     Task& task = *task_;
+    ++episodes_;   // counts this episode from its start (a checkpoint is taken only at episode ends)
     task.reset(rng_.next_u64(), /*eval=*/false);
     const float* goal = task.desired_goal();
     std::copy(task.observation(), task.observation() + S, obs_.begin());
@@ -250,6 +253,7 @@ void Trainer::run_episode() {
         const double t0 = now_seconds();
         manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
         high_decision_seconds_ += now_seconds() - t0;
+        if (!all_finite(subgoal_.data(), G)) numeric_fault("the high level proposed a non-finite subgoal");
         ++high_decisions_;
         std::copy(obs, obs + S, seg_start_.begin());
         std::copy(subgoal_.begin(), subgoal_.end(), seg_subgoal_.begin());
@@ -259,6 +263,7 @@ void Trainer::run_episode() {
     int k = 0, t = 0;
     for (bool done = false; !done;) {
         controller_->act(obs_.data(), subgoal_.data(), /*explore=*/true, &rng_, action_.data());
+        if (!all_finite(action_.data(), A)) numeric_fault("the controller chose a non-finite action");
         const StepResult r = task.step(action_.data());
         done = r.done;
         ++t;
@@ -266,6 +271,8 @@ void Trainer::run_episode() {
         manager_->after_env_step(total_steps_, &rng_, &high_sum_);
         std::copy(task.observation(), task.observation() + S, obs2_.begin());
         std::copy(task.achieved_goal(), task.achieved_goal() + G, ag2_.begin());
+        if (!all_finite(obs2_.data(), S) || !std::isfinite(r.reward))
+            numeric_fault("the environment returned a non-finite observation or reward");
         controller_->next_subgoal(ag_.data(), subgoal_.data(), ag2_.data(), next_subgoal_.data());
         const float intrinsic = controller_->intrinsic_reward(ag_.data(), subgoal_.data(), ag2_.data(), action_.data());
         std::copy(obs_.begin(), obs_.end(), seg_states_.begin() + size_t(k) * S);
@@ -290,7 +297,6 @@ void Trainer::run_episode() {
             if (!done) propose(obs_.data());
         }
     }
-    ++episodes_;
     train_at_episode_end(t);
     if (total_steps_ >= next_log_) {
         write_train_row();
@@ -313,12 +319,28 @@ void Trainer::train_at_episode_end(int episode_steps) {
     const int low_iters = config_.low_iterations > 0 ? int(config_.low_iterations) : episode_steps;
     const int high_iters = config_.high_iterations > 0 ? int(config_.high_iterations) : (episode_steps + 9) / 10;
     const LowStats lo = controller_->train(*low_buffer_, low_iters, &rng_);
+    check_finite("the controller's", lo.critic_loss, lo.actor_loss, lo.mean_q);
     const HighStats hi = manager_->train(*high_buffer_, controller_->td3(), high_iters, &rng_);
+    check_finite("the manager's", hi.critic_loss, hi.actor_loss, hi.mean_q);
     low_sum_.critic_loss += lo.critic_loss, low_sum_.actor_loss += lo.actor_loss, low_sum_.mean_q += lo.mean_q;
     low_sum_.iterations += lo.iterations;
     high_sum_.critic_loss += hi.critic_loss, high_sum_.actor_loss += hi.actor_loss, high_sum_.mean_q += hi.mean_q;
     high_sum_.iterations += hi.iterations;
     high_sum_.relabeled_changed += hi.relabeled_changed;
+}
+
+void Trainer::numeric_fault(const std::string& what) const {
+    throw NumericFault(what + " at step " + std::to_string(total_steps_) + " (episode " +
+                       std::to_string(episodes_) + ")");
+}
+
+void Trainer::check_finite(const char* level, double critic_loss, double actor_loss, double mean_q) const {
+    const std::pair<const char*, double> stats[3] = {
+        {"critic loss", critic_loss}, {"actor loss", actor_loss}, {"mean Q value", mean_q}};
+    for (const auto& [name, value] : stats)
+        if (!std::isfinite(value))
+            numeric_fault(std::string(level) + " " + name + " became " + (std::isnan(value) ? "NaN" : "infinite") +
+                          " in the updates");
 }
 
 void Trainer::write_train_row() {

@@ -16,6 +16,10 @@
 // temporary file renamed into place, so a kill leaves the previous one intact. A run resumed
 // from a checkpoint writes the same eval.csv rows (wall_seconds aside) as one never stopped.
 //
+// A NaN or an infinity (an observation, an action, a subgoal, a loss or mean Q of the updates, a
+// checkpoint entry) stops the run with a NumericFault (rl/numeric_fault.h) naming it, the step
+// and the episode, before a checkpoint of the diverged state is written.
+//
 // The constructor switches the calling thread to flush-to-zero (core/float_env.h): train on the
 // thread that built the trainer.
 //
@@ -87,6 +91,10 @@ private:
     void write_train_row();
     void save_checkpoint();
     double wall_seconds() const;
+    // throw NumericFault(what + the step and episode)
+    [[noreturn]] void numeric_fault(const std::string& what) const;
+    // numeric_fault naming the first non-finite of one level's summed update statistics
+    void check_finite(const char* level, double critic_loss, double actor_loss, double mean_q) const;
 
     TrainConfig config_;
     std::string folder_;

@@ -1,7 +1,7 @@
 // Tensor files: bit-exact round trip of every dtype (including empty, rank-0 and rank-3 shapes),
 // the byte layout against values written by hand, every truncation and every single-byte
 // corruption of a small file rejected, typed reads naming the tensor, errors naming the path,
-// and no PATH.tmp left behind.
+// no PATH.tmp left behind, and the finite-value scan of checkpoints.
 #include "core/tensor_file.h"
 #include "tests/check.h"
 
@@ -231,6 +231,32 @@ int main() {
         CHECK(!f.load(corrupt, &err));
         CHECK(contains(err, corrupt) && contains(err, "checksum mismatch"));
         ::unlink(corrupt.c_str());
+    }
+
+    // all_finite names the first f32 / f64 entry holding a NaN or an infinity, and its element;
+    // integer and byte entries are not values to scan
+    {
+        std::string what, err;
+        TensorFileWriter w;
+        const float fine[3] = {1.0f, -0.0f, std::numeric_limits<float>::max()};
+        const int64_t ints[1] = {-1};
+        w.add_f32("fine", fine, {3});
+        w.add_i64("ints", ints, {1});
+        w.add_bytes("raw", "\xff\xff\xff\x7f", 4);
+        CHECK(all_finite(w.entries(), &what) && what.empty());
+        const double d[4] = {0.0, 1e300, -std::numeric_limits<double>::infinity(), 2.0};
+        w.add_f64("d", d, {2, 2});
+        const float nan[2] = {0.0f, std::numeric_limits<float>::quiet_NaN()};
+        w.add_f32("later", nan, {2});
+        CHECK(!all_finite(w.entries(), &what));
+        CHECK(what == "'d' holds a non-finite value (element 2)");
+        TensorFile f;
+        const std::vector<uint8_t> bytes = w.serialize();
+        CHECK(f.parse(bytes.data(), bytes.size(), &err));
+        CHECK(!all_finite(f.entries(), &what) && contains(what, "'d'"));
+        TensorFileWriter only_nan;
+        only_nan.add_f32("later", nan, {2});
+        CHECK(!all_finite(only_nan.entries(), &what) && what == "'later' holds a non-finite value (element 1)");
     }
 
     ::unlink(path.c_str());
