@@ -28,3 +28,4 @@ void add_gp_benches(std::vector<Benchmark>& out);     // bench/bench_gp.cpp: sgp
 void add_diffusion_benches(std::vector<Benchmark>& out);   // bench/bench_diffusion.cpp: diffusion_*
 void add_env_benches(std::vector<Benchmark>& out);    // bench/bench_env.cpp: env_step_*
 void add_rl_benches(std::vector<Benchmark>& out);     // bench/bench_rl.cpp: td3_update_*, hiro_correction_*
+void add_train_benches(std::vector<Benchmark>& out);  // bench/bench_train.cpp: train_* (end to end)

@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
     add_diffusion_benches(all);
     add_env_benches(all);
     add_rl_benches(all);
+    add_train_benches(all);
 
     for (const std::string& p : patterns) {
         bool any = false;

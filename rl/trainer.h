@@ -71,6 +71,9 @@ public:
     void resume(const std::string& folder);
     // trains until config.steps env steps; progress is called after every episode
     void run(const std::function<void(const TrainProgress&)>& progress);
+    // one training episode and what its end schedules: the updates, a train.csv row, an
+    // evaluation, a checkpoint (run is these until config.steps, then a last checkpoint)
+    void run_episode();
 
     // eval_episodes episodes on the evaluation goal, seeded by index (no training state changes)
     EvalResult evaluate(int64_t index);
@@ -85,7 +88,6 @@ public:
     const HighLevel& high_level() const { return *manager_; }
 
 private:
-    void run_episode();
     void train_at_episode_end(int episode_steps);
     void write_eval_row(const EvalResult& r);
     void write_train_row();
