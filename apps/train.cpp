@@ -117,7 +117,11 @@ int main(int argc, char** argv) {
             TrainConfig saved;
             std::string error;
             if (!path_exists(resume_dir + "/checkpoint.bin"))
-                throw BadInput(resume_dir + ": no checkpoint.bin to resume from");
+                throw BadInput(resume_dir + ": no checkpoint.bin to resume from" +
+                               (path_exists(resume_dir + "/config.txt")
+                                    ? " (the run stopped before its first checkpoint: the same command with --force "
+                                      "starts it again)"
+                                    : ""));
             std::string text;
             if (!read_file(resume_dir + "/config.txt", &text, &error) ||
                 !parse_train_config_text(text, resume_dir + "/config.txt", saved, &error))
@@ -141,6 +145,8 @@ int main(int argc, char** argv) {
         trainer = std::make_unique<Trainer>(config);
         if (resume_dir.empty()) {
             if (path_exists(folder + "/config.txt") || path_exists(folder + "/checkpoint.bin")) {
+                if (!force && !path_exists(folder + "/checkpoint.bin"))
+                    throw BadInput(folder + " holds a run stopped before its first checkpoint: --force starts it again");
                 if (!force)
                     throw BadInput(folder + " holds a run already: --resume " + folder +
                                    " continues it, --force replaces it");

@@ -14,8 +14,15 @@ bool make_dirs(const std::string& path, std::string* error) {
     for (size_t i = 1; i <= path.size(); ++i) {
         if (i < path.size() && path[i] != '/') continue;
         const std::string part = path.substr(0, i);
-        if (mkdir(part.c_str(), 0755) != 0 && errno != EEXIST) {
+        if (mkdir(part.c_str(), 0755) == 0) continue;
+        if (errno != EEXIST) {
             *error = part + ": cannot create the folder: " + std::strerror(errno);
+            return false;
+        }
+        // EEXIST is fine for a folder, not for a file of that name (mkdir -p refuses it too)
+        struct stat st;
+        if (stat(part.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+            *error = part + ": cannot create the folder: it exists and is not a folder";
             return false;
         }
     }

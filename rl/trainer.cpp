@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <stdexcept>
 #include <sys/stat.h>
@@ -183,7 +184,8 @@ void Trainer::resume(const std::string& folder) {
     for (int i = 0; i < kCsvCount; ++i) {
         const std::string csv = folder + "/" + kCsv[i].name;
         if (file_size(csv) < csv_bytes[i]) fail(csv + " is shorter than when the checkpoint was written");
-        if (truncate(csv.c_str(), csv_bytes[i]) != 0) fail("cannot truncate " + csv + ": " + std::strerror(errno));
+        if (truncate(csv.c_str(), csv_bytes[i]) != 0)
+            throw std::runtime_error(csv + ": cannot truncate to the checkpoint's rows: " + std::strerror(errno));
         csv_[i] = open_csv(csv, "a");
     }
     t_start_ = now_seconds();
@@ -217,7 +219,9 @@ void Trainer::save_checkpoint() {
     w.add_bytes("trainer/rng", &st, sizeof st);
     int64_t csv_bytes[kCsvCount];
     for (int i = 0; i < kCsvCount; ++i) {
-        std::fflush(csv_[i]);
+        // a row lost to a full disk would be missing after a resume: no checkpoint then
+        if (std::fflush(csv_[i]) != 0 || std::ferror(csv_[i]))
+            throw std::runtime_error(folder_ + "/" + kCsv[i].name + ": write failed: " + std::strerror(errno));
         csv_bytes[i] = file_size(folder_ + "/" + kCsv[i].name);
     }
     w.add_i64("trainer/csv_bytes", csv_bytes, {uint64_t(kCsvCount)});
