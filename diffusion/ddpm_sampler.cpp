@@ -20,13 +20,15 @@ DdpmSampler::DdpmSampler(const Denoiser& net, const VpSchedule& schedule, int ma
     assert(max_batch >= 1);
     const size_t row = size_t(max_batch) * size_t(net.x_dim());   // one (max_batch x x_dim) block
     const size_t steps = size_t(schedule.steps);
-    const bool differentiable = mode == SamplerMode::differentiable;
-    tapes_.assign(differentiable ? steps : 1, DenoiserTape(net, max_batch));
-    steps_.resize(size_t(max_batch));
     noise_.resize(steps * row);
     x_a_.resize(row);
     x_b_.resize(row);
-    if (differentiable) {
+    if (mode != SamplerMode::differentiable) {
+        const bool packed = mode == SamplerMode::acting_packed;
+        acting_ = ActingDenoiser(net, max_batch, packed ? DenoiserWeights::packed : DenoiserWeights::in_place);
+    } else {
+        tapes_.assign(steps, DenoiserTape(net, max_batch));
+        steps_.resize(size_t(max_batch));
         x0_masks_.resize(steps * row);
         final_mask_.resize(row);
         grad_x_.resize(row);
@@ -35,15 +37,35 @@ DdpmSampler::DdpmSampler(const Denoiser& net, const VpSchedule& schedule, int ma
     }
 }
 
-void DdpmSampler::sample(const float* params, const float* cond, int B, Rng* rng, float* x) {
-    assert(B >= 1 && B <= max_batch_);
+void DdpmSampler::draw_noise(int B, Rng* rng) {
     const int n = noise_size(B);
     for (int k = 0; k < n; ++k) noise_[size_t(k)] = rng->normal();
+}
+
+void DdpmSampler::sample(const float* params, const float* cond, int B, Rng* rng, float* x) {
+    assert(B >= 1 && B <= max_batch_);
+    draw_noise(B, rng);
     sample_with_noise(params, cond, B, noise_.data(), x);
 }
 
 void DdpmSampler::sample_with_noise(const float* params, const float* cond, int B,
                                     const float* noise, float* x) {
+    if (mode_ != SamplerMode::differentiable) acting_.set_params(params);
+    run(params, cond, B, noise, x);
+}
+
+void DdpmSampler::prepare(const float* params) {
+    assert(mode_ == SamplerMode::acting_packed);
+    acting_.set_params(params);
+}
+
+void DdpmSampler::sample_prepared(const float* cond, int B, Rng* rng, float* x) {
+    assert(mode_ == SamplerMode::acting_packed && B >= 1 && B <= max_batch_);
+    draw_noise(B, rng);
+    run(nullptr, cond, B, noise_.data(), x);
+}
+
+void DdpmSampler::run(const float* params, const float* cond, int B, const float* noise, float* x) {
     assert(B >= 1 && B <= max_batch_);
     const int N = schedule_.steps;
     const int n = B * net_.x_dim();   // entries of one (B x x_dim) block
@@ -54,10 +76,14 @@ void DdpmSampler::sample_with_noise(const float* params, const float* cond, int 
     std::memcpy(cur, noise, size_t(n) * sizeof(float));   // x_N
     for (int k = 0; k < N; ++k) {
         const int i = N - 1 - k;
-        // the noise prediction of this step, on its own tape when differentiable
-        for (int r = 0; r < B; ++r) steps_[size_t(r)] = i;
-        DenoiserTape* tape = &tapes_[differentiable ? size_t(k) : 0];
-        const float* eps = net_.forward(params, cur, steps_.data(), cond, B, tape);
+        // the noise prediction of this step: on its own tape when differentiable
+        const float* eps;
+        if (differentiable) {
+            for (int r = 0; r < B; ++r) steps_[size_t(r)] = i;
+            eps = net_.forward(params, cur, steps_.data(), cond, B, &tapes_[size_t(k)]);
+        } else {
+            eps = acting_.forward(cur, i, cond, B);
+        }
         // predicted x0, clamped, then the posterior mean plus noise
         const float a = schedule_.sqrt_recip_alpha_bar[size_t(i)];
         const float b = schedule_.sqrt_recipm1_alpha_bar[size_t(i)];

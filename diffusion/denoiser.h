@@ -9,7 +9,7 @@
 // Like an Mlp, the object only describes the layers and where their parameters sit in a
 // ParamStore, so it runs on any copy of that store (the EMA copy). Each forward call records
 // its activations on a caller-owned DenoiserTape; calls that are all backpropagated (the steps of
-// a sampled chain) each use their own tape.
+// a sampled chain) each use their own tape. Acting without tapes: diffusion/acting_denoiser.h.
 //
 //   ParamStore params;
 //   Denoiser net(DenoiserConfig{2, 32}, &params);      // subgoal dim 2, condition dim 32
@@ -52,6 +52,8 @@ public:
     int trunk_in_dim() const { return trunk_.in_dim(); }   // x_dim + t_dim + cond_dim
     const Mlp& time_mlp() const { return time_; }
     const Mlp& trunk() const { return trunk_; }
+    // (t_dim) the time MLP's input for step index step in [0, config.steps)
+    const float* sinusoid(int step) const { return sinusoids_.data() + size_t(step) * size_t(config_.t_dim); }
     // the range of the store holding this network's parameters
     int param_offset() const { return time_.param_offset(); }
     int param_count() const { return time_.param_count() + trunk_.param_count(); }

@@ -11,6 +11,7 @@
 #include "diffusion/ddpm_sampler.h"
 #include "diffusion/denoiser.h"
 #include "diffusion/denoiser_file.h"
+#include "diffusion/packed_mlp.h"
 #include "diffusion/vp_schedule.h"
 #include "gp/sgpr_posterior.h"
 #include "nn/mlp.h"
@@ -29,16 +30,10 @@ struct HidiPolicy {
     std::vector<int> manager_zeroed_index;  // manager input
     std::vector<float> action_bound;        // (A)
     std::vector<float> subgoal_bound;       // (G)
-    // controller
-    ParamStore low_params;
-    Mlp low;
-    MlpTape low_tape;                       // (1)
-    // high level: TD3 actor or denoiser and its acting chain
-    ParamStore high_params;
-    Mlp high_mlp;
-    MlpTape high_tape;                      // (1)
-    Denoiser denoiser;
-    DdpmSampler sampler;                    // (1) acting
+    // the networks, packed at load (their parameter stores are dropped after packing)
+    PackedMlp low;                          // (1) the controller
+    PackedMlp high_mlp;                     // (1) the TD3 high level
+    DdpmSampler sampler;                    // (1) the diffusion high level, prepared
     // GP selection
     SgprPosterior gp;
     SgprQueryWorkspace gp_ws;
@@ -78,9 +73,10 @@ bool to_activation(const std::string& name, Activation* a) {
     return false;
 }
 
-// an Mlp shaped as the entries under prefix say (in and out checked), its weights imported
-bool load_mlp(const TensorFile& file, const std::string& prefix, int in, int out, ParamStore* params,
-              Mlp* net, std::string* error) {
+// an Mlp shaped as the entries under prefix say (in and out checked), its weights imported and
+// packed for batch 1
+bool load_mlp(const TensorFile& file, const std::string& prefix, int in, int out, PackedMlp* packed,
+              std::string* error) {
     std::vector<int64_t> sizes;
     if (!read_i64_vector(file, prefix + "/sizes", &sizes, error)) return false;
     if (sizes.size() < 2 || sizes.front() != in || sizes.back() != out)
@@ -98,8 +94,12 @@ bool load_mlp(const TensorFile& file, const std::string& prefix, int in, int out
         if (!e || !to_activation(std::string(e->bytes.begin(), e->bytes.end()), &act[k]))
             return fail(error, prefix + names[k] + ": missing or unknown activation");
     }
-    *net = Mlp(layer_sizes, act[0], act[1], params);
-    return mlp_import(*net, file, prefix, params->values(), error);
+    ParamStore params;
+    const Mlp net(layer_sizes, act[0], act[1], &params);
+    if (!mlp_import(net, file, prefix, params.values(), error)) return false;
+    *packed = PackedMlp(net, 1);
+    packed->pack(params.values());
+    return true;
 }
 
 // indices (n) from an i64 list, each in [0, limit)
@@ -147,8 +147,7 @@ bool load_policy(const TensorFile& f, HidiPolicy* p, std::string* error) {
         !f.read_f32("policy/subgoal_bound", p->subgoal_bound.data(), {uint64_t(G)}, error))
         return false;
     // controller
-    if (!load_mlp(f, "policy/controller", S + G, A, &p->low_params, &p->low, error)) return false;
-    p->low_tape = MlpTape(p->low, 1);
+    if (!load_mlp(f, "policy/controller", S + G, A, &p->low, error)) return false;
     // high level
     int64_t kind[3];
     if (!f.read_i64("policy/high/kind", kind, {3}, error)) return false;
@@ -158,8 +157,7 @@ bool load_policy(const TensorFile& f, HidiPolicy* p, std::string* error) {
     if (!(epsilon >= 0.0 && epsilon <= 1.0)) return fail(error, "policy/high/epsilon: not in [0, 1]");
     p->epsilon = float(epsilon);
     if (p->high_kind == kHighTd3) {
-        if (!load_mlp(f, "policy/high/actor", in_high, G, &p->high_params, &p->high_mlp, error)) return false;
-        p->high_tape = MlpTape(p->high_mlp, 1);
+        if (!load_mlp(f, "policy/high/actor", in_high, G, &p->high_mlp, error)) return false;
     } else if (p->high_kind == kHighDiffusion) {
         int64_t cfg[5];
         if (!f.read_i64("policy/high/actor/config", cfg, {5}, error)) return false;
@@ -168,9 +166,11 @@ bool load_policy(const TensorFile& f, HidiPolicy* p, std::string* error) {
         if (cfg[0] != G || cfg[1] != in_high || cfg[2] < 1 || cfg[2] > (1 << 20) || cfg[4] > (1 << 20))
             return fail(error, "policy/high/actor/config: does not match the policy's dimensions");
         if (!denoiser_config_valid(dc, error)) return false;
-        p->denoiser = Denoiser(dc, &p->high_params);
-        if (!denoiser_import(p->denoiser, f, "policy/high/actor", p->high_params.values(), error)) return false;
-        p->sampler = DdpmSampler(p->denoiser, VpSchedule(dc.steps), 1, SamplerMode::acting);
+        ParamStore params;
+        const Denoiser denoiser(dc, &params);
+        if (!denoiser_import(denoiser, f, "policy/high/actor", params.values(), error)) return false;
+        p->sampler = DdpmSampler(denoiser, VpSchedule(dc.steps), 1, SamplerMode::acting_packed);
+        p->sampler.prepare(params.values());
     } else {
         return fail(error, "policy/high/kind: unknown actor kind " + std::to_string(p->high_kind));
     }
@@ -228,10 +228,10 @@ void propose(HidiPolicy* p, const float* obs, const float* goal) {
     // the actor's subgoal
     const float* unit;
     if (p->high_kind == kHighDiffusion) {
-        p->sampler.sample(p->high_params.values(), x, 1, &p->rng, p->unit.data());
+        p->sampler.sample_prepared(x, 1, &p->rng, p->unit.data());
         unit = p->unit.data();
     } else {
-        unit = p->high_mlp.forward(p->high_params.values(), x, 1, &p->high_tape);
+        unit = p->high_mlp.forward(x, 1);
     }
     for (int d = 0; d < G; ++d) p->subgoal[size_t(d)] = unit[d] * bound[d];
 }
@@ -291,7 +291,7 @@ void hidi_policy_act(HidiPolicy* p, const float* obs, const float* goal, float* 
     // the controller's action
     copy_zeroed(obs, S, p->zeroed_index, p->low_in.data());
     std::memcpy(p->low_in.data() + S, p->subgoal.data(), sizeof(float) * size_t(G));
-    const float* t = p->low.forward(p->low_params.values(), p->low_in.data(), 1, &p->low_tape);
+    const float* t = p->low.forward(p->low_in.data(), 1);
     for (int a = 0; a < A; ++a) action[a] = t[a] * p->action_bound[size_t(a)];
     p->ag_prev.swap(p->ag_now);
     ++p->t;

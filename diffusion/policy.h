@@ -23,9 +23,15 @@
 // Rng(seed, 1) of hidi_policy_reset, the construction of Trainer::evaluate's per-episode
 // policy stream, so the same seed and inputs give the same actions as the full build.
 //
-// Memory: the policy object is placed in the caller's block. Loading parses the file with
-// core/tensor_file.h and sizes the networks' buffers, which allocates on the heap;
-// hidi_policy_reset and hidi_policy_act allocate nothing.
+// Memory: the policy object is placed in the caller's block (hidi_policy_memory_size bytes).
+// Loading allocates on the heap, and only loading: the file parser (core/tensor_file.h) copies
+// every entry, and the networks' packed weights (diffusion/packed_mlp.h, acting_denoiser.h),
+// the GP posterior and the episode buffers are std::vector-backed objects that the policy owns
+// until hidi_policy_release frees them. (Loading into the caller's block alone would need a
+// non-owning view of the file in core/ and caller-memory forms of the nn/ and gp/ objects.)
+// After load, hidi_policy_reset and hidi_policy_act allocate nothing, from their first call on
+// any thread: they use only what load sized, and the networks run on weights transposed at
+// load, so no call reaches the per-thread pack buffer of gemm_nt (core/gemm.h).
 //
 // File entries (core/tensor_file.h), all under "policy/":
 //   format                 i64 (1)   kHidiPolicyFormat

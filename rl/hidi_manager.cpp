@@ -116,6 +116,7 @@ HidiManager::HidiManager(const HrlShape& shape, const TrainConfig& config, const
         denoiser_ = Denoiser(denoiser_config(shape, hidi_), &actor_);
         denoiser_.init_default(actor_.values(), rng);
         acting_ = DdpmSampler(denoiser_, schedule_, B, SamplerMode::acting);
+        deciding_ = DdpmSampler(denoiser_, schedule_, 1, SamplerMode::acting_packed);
         chain_ = DdpmSampler(denoiser_, schedule_, B, SamplerMode::differentiable);
         dm_ = NoisePredictionLoss(denoiser_, schedule_, B);
         actor_adam_ = Adam(actor_.size(), AdamConfig{hidi_.diffusion_lr, 0.9, 0.999, 1e-8, 0.0});
@@ -149,8 +150,13 @@ HidiManager::HidiManager(const HrlShape& shape, const TrainConfig& config, const
     gp_var_.resize(size_t(B));
 }
 
-void HidiManager::actor_subgoals(const float* params, const float* x, int B, Rng* rng, float* g) {
+void HidiManager::scale_to_bounds(const float* unit, int B, float* g) const {
     const int G = shape_.subgoal_dim;
+    for (int b = 0; b < B; ++b)
+        for (int d = 0; d < G; ++d) g[size_t(b) * G + d] = unit[size_t(b) * G + d] * shape_.subgoal_bound[size_t(d)];
+}
+
+void HidiManager::actor_subgoals(const float* params, const float* x, int B, Rng* rng, float* g) {
     const float* unit;
     if (variant_.diffusion) {
         acting_.sample(params, x, B, rng, sample_.data());
@@ -158,8 +164,18 @@ void HidiManager::actor_subgoals(const float* params, const float* x, int B, Rng
     } else {
         unit = policy_.forward(params, x, B, B == 1 ? &act_tape_ : &train_tape_);
     }
-    for (int b = 0; b < B; ++b)
-        for (int d = 0; d < G; ++d) g[size_t(b) * G + d] = unit[size_t(b) * G + d] * shape_.subgoal_bound[size_t(d)];
+    scale_to_bounds(unit, B, g);
+}
+
+void HidiManager::actor_decision(const float* x, Rng* rng, float* g) {
+    if (!variant_.diffusion) return actor_subgoals(actor_.values(), x, 1, rng, g);
+    // the actor changes only in actor_update (counted by updates_), load and actor_params()
+    if (decision_packed_at_ != updates_) {
+        deciding_.prepare(actor_.values());
+        decision_packed_at_ = updates_;
+    }
+    deciding_.sample_prepared(x, 1, rng, sample_.data());
+    scale_to_bounds(sample_.data(), 1, g);
 }
 
 void HidiManager::predict_gp(const float* x, int B) {
@@ -184,7 +200,7 @@ void HidiManager::propose(const float* input, bool explore, Rng* rng, float* sub
             selected = true;
         }
     }
-    if (!selected) actor_subgoals(actor_.values(), input, 1, rng, subgoal);
+    if (!selected) actor_decision(input, rng, subgoal);
     if (!explore) return;
     for (int d = 0; d < G; ++d) subgoal[d] = clamp_bound(subgoal[d] + shape_.high_noise * rng->normal(), bound[d]);
 }
@@ -416,6 +432,7 @@ bool HidiManager::load(const TensorFile& file, const std::string& prefix, std::s
             return false;
     }
     actor_ = actor;
+    decision_packed_at_ = -1;
     target_ = target;
     actor_adam_ = adam;
     critic_ = critic;

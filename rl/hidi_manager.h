@@ -38,7 +38,11 @@
 // GP has been fitted) or a uniform subgoal in the bounds (hidi-eps), otherwise the actor's
 // subgoal (a diffusion sample times bound, or the TD3 actor); exploration noise on top when
 // exploring, clipped to the bounds. Evaluation (explore false) applies the same rule without
-// noise when eval_selection is set, else always the actor's subgoal.
+// noise when eval_selection is set, else always the actor's subgoal. A decision's diffusion
+// chain runs on a packed copy of the actor (DdpmSampler::prepare: weights transposed, time
+// embedding tabulated; the same bits), taken at the first decision after each actor update,
+// load or write through actor_params(), so the decisions between two updates cost the chain
+// alone.
 //
 // Every buffer is sized by the constructor (the replay batch on the first train call):
 // propose, train and after_env_step allocate nothing afterwards. Checkpoint entries, P the
@@ -148,7 +152,8 @@ public:
     const Denoiser& denoiser() const { return denoiser_; }   // the diffusion actor
     const VpSchedule& schedule() const { return schedule_; }
     const Mlp& policy() const { return policy_; }            // the hiro-gp actor (tanh, x bound)
-    ParamStore& actor_params() { return actor_; }
+    // (writing through it makes the next decision repack the actor)
+    ParamStore& actor_params() { decision_packed_at_ = -1; return actor_; }
     const ParamStore& actor_params() const { return actor_; }
     const ParamStore& target_params() const { return target_; }   // the EMA, or the target actor
     const Adam& actor_optimizer() const { return actor_adam_; }
@@ -166,6 +171,11 @@ private:
     // g (B x G) = the actor's subgoals for x (B x in): a diffusion sample from params (drawing
     // its noises from rng) times bound, or the TD3 actor at params
     void actor_subgoals(const float* params, const float* x, int B, Rng* rng, float* g);
+    // g (G) = actor_subgoals of the current actor for one input x (in), the diffusion chain on
+    // the decision sampler's packed copy of the actor, repacked when the actor has changed since
+    void actor_decision(const float* x, Rng* rng, float* g);
+    // g (B x G) = unit (B x G) times bound
+    void scale_to_bounds(const float* unit, int B, float* g) const;
     // target_g_ (B x G): the smoothed target subgoals for x2 (B x in)
     void target_subgoals(const float* x2, int B, Rng* rng);
     // x_double_ (B x in) = x, then gp_mean_ (B x G) and gp_var_ (B) of the GP posterior
@@ -184,7 +194,9 @@ private:
     // diffusion actor
     VpSchedule schedule_;
     Denoiser denoiser_;
-    DdpmSampler acting_;           // (batch) no gradients: decisions and target subgoals
+    DdpmSampler acting_;           // (batch) no gradients: target subgoals
+    DdpmSampler deciding_;         // (1) no gradients: decisions, on a packed copy of actor_
+    int64_t decision_packed_at_ = -1;   // updates_ when deciding_ packed actor_; -1: stale
     DdpmSampler chain_;            // (batch) differentiable, for g0
     NoisePredictionLoss dm_;
     // hiro-gp actor

@@ -4,7 +4,9 @@
 // and inputs: the policy runs the same network, sampler and GP code on the same draws of
 // Rng(seed, 1). Covered: hiro (TD3 high level), hidi with and without a fitted GP at epsilon 0.5
 // (GP means and diffusion samples both occur), hidi-eps (uniform selection) and hidi on
-// Reacher3D (absolute subgoals). Reset and act allocate nothing. Untrained networks (training does not change the acting code paths).
+// Reacher3D (absolute subgoals). Reset and act allocate nothing, from the first call on a
+// thread that has run nothing else. Untrained networks (training does not change the acting
+// code paths).
 //
 // The committed file of tests/embed_policy_act.cpp comes from
 //   bin/tests/test_policy_export --write-golden tests/data/policy_golden.bin
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/rng.h"
@@ -167,6 +170,20 @@ void check_same_actions(const std::string& method, const std::string& task, bool
     CHECK(hidi_policy_subgoal_dim(p) == shape.subgoal_dim);
     CHECK(hidi_policy_action_dim(p) == shape.action_dim);
     const int S = shape.state_dim, A = shape.action_dim;
+    // a fresh thread's first reset and acts allocate nothing (no per-thread buffer to grow)
+    {
+        std::vector<float> obs, goal, action(static_cast<size_t>(A));
+        make_inputs(shape, 3, &obs, &goal);
+        long allocations = -1;
+        std::thread fresh([&] {
+            const long before = allocation_count();
+            hidi_policy_reset(p, 1);
+            for (int t = 0; t < kSteps; ++t) hidi_policy_act(p, obs.data() + size_t(t) * S, goal.data(), action.data());
+            allocations = allocation_count() - before;
+        });
+        fresh.join();
+        CHECK(allocations == 0);
+    }
     int differing_seeds = 0;
     std::vector<float> first;
     for (uint64_t seed : {11ULL, 12ULL}) {

@@ -14,7 +14,9 @@
 // (5) a failed GP refit keeps the previous posterior, is counted, and training continues;
 // (6) hiro-gp before its GP is fitted is HiroManager bit for bit; a checkpoint continues bit
 //     for bit, a mismatched one is refused changing nothing; nothing is allocated per decision,
-//     update or refit (this binary counts operator new, tests/alloc_counter.h).
+//     update or refit (this binary counts operator new, tests/alloc_counter.h);
+// (7) decisions follow the actor: after an update, a write through actor_params() and a load,
+//     a decision is the chain sampled on the actor's current parameters.
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -586,6 +588,61 @@ void checkpoints_and_allocation() {
     }
 }
 
+// ---- (7) decisions run on a packed copy of the actor, refreshed whenever the actor changes
+
+// the evaluation decision of m (hidi-b: always the actor's subgoal) for input equals a chain
+// sampled on the actor's current parameters, times the bounds, for the first seeds whose
+// sample is inside the bounds (a clipped one would not tell other parameters apart)
+void check_decision(HidiManager* m, const float* input) {
+    const HidiManager& cm = *m;
+    DdpmSampler reference(cm.denoiser(), cm.schedule(), 1, SamplerMode::acting);
+    int inside = 0;
+    for (uint64_t seed = 1; seed <= 400 && inside < 3; ++seed) {
+        Rng r1(seed), r2(seed);
+        float sub[G], unit[G];
+        reference.sample(cm.actor_params().values(), input, 1, &r2, unit);
+        if (std::fabs(unit[0]) == 1.0f || std::fabs(unit[1]) == 1.0f) continue;
+        ++inside;
+        m->propose(input, /*explore=*/false, &r1, sub);
+        for (int d = 0; d < G; ++d) CHECK(sub[d] == unit[d] * kBound[d]);
+    }
+    CHECK(inside == 3);
+}
+
+void decisions_follow_the_actor() {
+    Rng data(3);
+    const auto buffer = random_buffer(40, &data);
+    Rng lo(1);
+    Td3 controller = small_controller(&lo);
+    Rng init(7), rng(8);
+    HidiManager m(small_shape(), small_config("hidi-b"), controller, &init);
+    const float input[IN] = {0.5f, -1.0f, 0.25f, 2.0f, -0.5f, 1.5f};
+    check_decision(&m, input);
+    // after updates
+    m.train(*buffer, controller, 2, &rng);
+    check_decision(&m, input);
+    // after a write through actor_params()
+    ParamStore& params = m.actor_params();
+    for (int i = 0; i < params.size(); ++i) params.values()[i] *= 0.5f;
+    check_decision(&m, input);
+    // a load of another manager's checkpoint, at the same update count
+    Rng other_init(9), other_rng(10);
+    HidiManager other(small_shape(), small_config("hidi-b"), controller, &other_init);
+    other.train(*buffer, controller, 2, &other_rng);
+    const std::vector<uint8_t> bytes = checkpoint_bytes(other);
+    TensorFile f;
+    std::string err;
+    CHECK(f.parse(bytes.data(), bytes.size(), &err));
+    CHECK(m.load(f, "high", &err) && m.updates() == other.updates());
+    check_decision(&m, input);
+    float loaded[G], from_other[G];
+    Rng c(5), d(5);
+    m.propose(input, false, &c, loaded);
+    other.propose(input, false, &d, from_other);
+    CHECK(loaded[0] == from_other[0] && loaded[1] == from_other[1]);
+    std::printf("decisions follow the actor through updates, writes and loads\n");
+}
+
 }  // namespace
 
 int main() {
@@ -597,6 +654,7 @@ int main() {
     failed_refit();
     hiro_gp_is_hiro_before_its_fit();
     checkpoints_and_allocation();
+    decisions_follow_the_actor();
     std::printf("hidi ok\n");
     return 0;
 }
