@@ -2,6 +2,7 @@
 // choose the thread count, and hand the strided product to the blocked driver.
 #include "core/gemm.h"
 
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -57,14 +58,18 @@ void run(GemmArgs g) {
     const GemmKernel kernel = active_kernel();
     g.threads = threads_for(g.m, g.n, g.k);
     // the pack workspace grows to the largest need seen by this thread, then is reused: one
-    // (k x NR) panel when serial, every panel of B when threaded
+    // (k x NR) panel when serial, every panel of B when threaded; it starts on a cache line, so
+    // the kernels' loads of packed rows never straddle two lines
     thread_local std::vector<float> b_pack;
     if (g.b_cs != 1) {
         const int nr = panel_width(kernel);
         const size_t panels = g.threads > 1 ? size_t((g.n + nr - 1) / nr) : 1;
         const size_t need = panels * nr * size_t(g.k > 0 ? g.k : 0);
-        if (b_pack.size() < need) b_pack.resize(need);
-        g.b_pack = b_pack.data();
+        constexpr size_t slack = kGemmPackAlign / sizeof(float);
+        if (b_pack.size() < need + slack) b_pack.resize(need + slack);
+        const uintptr_t at = reinterpret_cast<uintptr_t>(b_pack.data());
+        const uintptr_t aligned = (at + kGemmPackAlign - 1) & ~uintptr_t(kGemmPackAlign - 1);
+        g.b_pack = b_pack.data() + (aligned - at) / sizeof(float);
     }
     switch (kernel) {
 #if defined(__x86_64__)
@@ -79,17 +84,32 @@ void run(GemmArgs g) {
 
 void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, lda, 1, B, ldb, 1, C, ldc, accumulate, nullptr, 1});
+    run(GemmArgs{m, n, k, A, lda, 1, B, ldb, 1, C, ldc, accumulate, nullptr, 1, nullptr});
 }
 
 void gemm_nt(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, lda, 1, B, 1, ldb, C, ldc, accumulate, nullptr, 1});
+    run(GemmArgs{m, n, k, A, lda, 1, B, 1, ldb, C, ldc, accumulate, nullptr, 1, nullptr});
 }
 
 void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate) {
-    run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, 1});
+    run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, 1, nullptr});
+}
+
+void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue) {
+    run(GemmArgs{m, n, k, A, lda, 1, B, ldb, 1, C, ldc, accumulate, nullptr, 1, &epilogue});
+}
+
+void gemm_nt(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue) {
+    run(GemmArgs{m, n, k, A, lda, 1, B, 1, ldb, C, ldc, accumulate, nullptr, 1, &epilogue});
+}
+
+void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue) {
+    run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, 1, &epilogue});
 }
 
 const char* gemm_kernel_name() {

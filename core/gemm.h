@@ -14,7 +14,29 @@
 // depends on k alone, the blocks added to C in order. So a row computed alone has the same bits
 // as the same row inside a batch, at any position, with any padding and any thread count.
 // gemm_*_ref are the plain reference loops the fast kernels are tested against.
+//
+// A one-column product (n = 1) runs vectorised over the rows of C, each element computed as above.
+//
+// The overloads with a GemmEpilogue also add a bias and apply a ReLU or a gate to each element
+// in registers, before it is stored, instead of separate passes over C; an element gets the bits
+// it would get from the plain product into a C holding the bias (accumulate = true), followed by
+// the elementwise pass:
+//
+//   GemmEpilogue layer{b, nullptr, true};            // b: one bias per row of C, then the ReLU
+//   gemm_nn(out, B, in, W, in, x_t, ldx, y_t, ldy, false, layer);   // y_t = relu(W x_t + b)
+//   GemmEpilogue relu_backward{nullptr, nullptr, false, h_t, ld};
+//   gemm_tn(in, B, out, W, in, dz_t, ld, dx_t, ld, false, relu_backward);
+//       // dx_t = W^T dz_t where h_t > 0, else 0
 #pragma once
+
+// a bias (accumulate must then be false), then a ReLU or a gate; null / false: not applied
+struct GemmEpilogue {
+    const float* row_bias = nullptr;   // (m) C(i, j) = row_bias[i] + product
+    const float* col_bias = nullptr;   // (n) C(i, j) = col_bias[j] + product
+    bool relu = false;                 // then C(i, j) = C(i, j) > 0 ? C(i, j) : 0
+    const float* gate = nullptr;       // (m x ld_gate) then C(i, j) = gate(i, j) > 0 ? C(i, j) : 0
+    int ld_gate = 0;
+};
 
 void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate);
@@ -22,6 +44,13 @@ void gemm_nt(int m, int n, int k, const float* A, int lda, const float* B, int l
              int ldc, bool accumulate);
 void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
              int ldc, bool accumulate);
+
+void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue);
+void gemm_nt(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue);
+void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
+             int ldc, bool accumulate, const GemmEpilogue& epilogue);
 
 void gemm_nn_ref(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
                  int ldc, bool accumulate);

@@ -13,13 +13,26 @@ __m256i first_lanes(int count) {
     return _mm256_cmpgt_epi32(_mm256_set1_epi32(count), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
 }
 
+// the epilogue of vector v (columns 8 v ...) of row r of a tile, lanes in mask
+inline __m256 finish(const TileEpilogue& ep, int r, int v, __m256i mask, __m256 out) {
+    if (ep.row_bias) out = _mm256_add_ps(_mm256_set1_ps(ep.row_bias[r]), out);
+    if (ep.col_bias) out = _mm256_add_ps(_mm256_maskload_ps(ep.col_bias + 8 * v, mask), out);
+    // max(out, 0) is out > 0 ? out : 0, NaN and -0 included
+    if (ep.relu) out = _mm256_max_ps(out, _mm256_setzero_ps());
+    if (ep.gate) {
+        const __m256 gate = _mm256_maskload_ps(ep.gate + size_t(r) * ep.ld_gate + 8 * v, mask);
+        out = _mm256_and_ps(_mm256_cmp_ps(gate, _mm256_setzero_ps(), _CMP_GT_OQ), out);
+    }
+    return out;
+}
+
 // C (MR x nr) [+]= A (MR x kc) B (kc x nr); NV = vectors of 8 columns, nr <= 8 * NV, and
 // nr == 8 * NV unless kEdge (then the columns past nr are masked off; masked loads are slow)
 // (the unroll pragmas make gcc unroll before scalar replacement, so the accumulators live in
 // registers instead of being stored to the stack every iteration)
 template <ALayout L, int MR, int NV, bool kEdge>
 void kernel_avx2(int nr, int kc, const float* a, int lda, const float* b, int b_rs, float* c,
-                 int ldc, bool accumulate) {
+                 int ldc, bool accumulate, const TileEpilogue* ep) {
     __m256i mask[NV];
     for (int v = 0; v < NV; ++v) mask[v] = first_lanes(nr - 8 * v);
     __m256 acc[MR][NV];
@@ -49,9 +62,11 @@ void kernel_avx2(int nr, int kc, const float* a, int lda, const float* b, int b_
             __m256 out = acc[r][v];
             if (kEdge) {
                 if (accumulate) out = _mm256_add_ps(_mm256_maskload_ps(cp, mask[v]), out);
+                if (ep) out = finish(*ep, r, v, mask[v], out);
                 _mm256_maskstore_ps(cp, mask[v], out);
             } else {
                 if (accumulate) out = _mm256_add_ps(_mm256_loadu_ps(cp), out);
+                if (ep) out = finish(*ep, r, v, mask[v], out);
                 _mm256_storeu_ps(cp, out);
             }
         }
@@ -60,12 +75,12 @@ void kernel_avx2(int nr, int kc, const float* a, int lda, const float* b, int b_
 // dispatch a row count mr <= MR to the kernel compiled for exactly mr rows
 template <ALayout L, int MR, int NV, bool kEdge>
 void run_rows(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
-              float* c, int ldc, bool accumulate) {
+              float* c, int ldc, bool accumulate, const TileEpilogue* ep) {
     if constexpr (MR > 1) {
         if (mr < MR)
-            return run_rows<L, MR - 1, NV, kEdge>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+            return run_rows<L, MR - 1, NV, kEdge>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
     }
-    kernel_avx2<L, MR, NV, kEdge>(nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+    kernel_avx2<L, MR, NV, kEdge>(nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
 }
 
 // r (8 rows of 8) becomes its transpose: r[i] lane j = old r[j] lane i
@@ -88,15 +103,51 @@ inline void transpose8(__m256 r[8]) {
 
 struct Avx2Kernel {
     static constexpr int MR = kGemmMrAvx2, NR = kGemmNrAvx2;
+    static constexpr int MV = 8;   // rows of one gemv call: one vector
 
     template <ALayout L>
     static void run(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
-                    float* c, int ldc, bool accumulate) {
+                    float* c, int ldc, bool accumulate, const TileEpilogue* ep) {
         // full panels load B unmasked; a narrow edge panel uses one vector of columns, not two
-        if (nr == NR) run_rows<L, MR, 2, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
-        else if (nr > 8) run_rows<L, MR, 2, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
-        else if (nr == 8) run_rows<L, MR, 1, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
-        else run_rows<L, MR, 1, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+        if (nr == NR) run_rows<L, MR, 2, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+        else if (nr > 8) run_rows<L, MR, 2, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+        else if (nr == 8) run_rows<L, MR, 1, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+        else run_rows<L, MR, 1, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+    }
+
+    // c (mr rows, stride ldc) [+]= A (mr x kc) b, b[p * b_rs]; rows of A as vector lanes (the
+    // rows layout through 8 x 8 transposes), one multiply-add per p in increasing order
+    template <ALayout L>
+    static void gemv(int mr, int kc, const float* a, int lda, const float* b, int b_rs, float* c,
+                     int ldc, bool accumulate) {
+        const __m256i rows = first_lanes(mr);
+        __m256 acc = _mm256_setzero_ps();
+        if (L == ALayout::columns) {
+            for (int p = 0; p < kc; ++p)
+                acc = _mm256_fmadd_ps(_mm256_maskload_ps(a + size_t(p) * lda, rows),
+                                      _mm256_broadcast_ss(b + size_t(p) * b_rs), acc);
+        } else {
+            for (int p0 = 0; p0 < kc; p0 += 8) {
+                const int cols = kc - p0 < 8 ? kc - p0 : 8;
+                const __m256i mask = first_lanes(cols);
+                __m256 r[8];
+                #pragma GCC unroll 8
+                for (int i = 0; i < 8; ++i)
+                    r[i] = i < mr ? _mm256_maskload_ps(a + size_t(i) * lda + p0, mask)
+                                  : _mm256_setzero_ps();
+                transpose8(r);   // r[q] lane i = A(i, p0 + q)
+                #pragma GCC unroll 8
+                for (int q = 0; q < 8; ++q)
+                    if (q < cols)
+                        acc = _mm256_fmadd_ps(r[q], _mm256_broadcast_ss(b + size_t(p0 + q) * b_rs), acc);
+            }
+        }
+        alignas(32) float out[8];
+        _mm256_store_ps(out, acc);
+        for (int r = 0; r < mr; ++r) {
+            float* cp = c + size_t(r) * ldc;
+            *cp = accumulate ? *cp + out[r] : out[r];
+        }
     }
 
     // dst (k x NR) = transpose of b's rows 0 .. nr - 1 (each k long, stride ldb), 8 x 8 blocks

@@ -8,20 +8,29 @@
 //   by one thread, k in blocks of equal size (at most kKcMax, from k alone). A is read in place,
 //   by rows (nn, nt) or by columns (tn); B is read in place when its rows are contiguous (nn, tn),
 //   else (nt) each column panel is packed by transposition into (k x NR), just before its tiles
-//   when serial, all panels up front when threaded.
+//   when serial, all panels up front when threaded. A one-column product (n = 1) instead runs
+//   Kernel::gemv on groups of rows, serially.
 // Determinism: every element of C is the sum over p in increasing order, one multiply-add per
 // term from zero inside each k block, the blocks added to C in order. No path (row count, column
 // count, A layout, packed or not, thread count) changes that, so a row of C has the same bits
 // whatever else is computed with it.
 // Kernel contract:
-//   Kernel::run<ALayout>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate) computes
+//   Kernel::run<ALayout>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep) computes
 //     C (mr x nr) [+]= A (mr x kc) B (kc x nr) with mr <= Kernel::MR, nr <= Kernel::NR, where
 //     A(r, p) = a[r * lda + p] (ALayout::rows) or a[p * lda + r] (ALayout::columns) and
 //     B(p, j) = b[p * b_rs + j]; rows of A past mr and columns of B past nr are not read. Each
 //     element must be computed the same way for every mr, nr and layout (from zero, one
-//     multiply-add per p in increasing order, then stored or added to C).
+//     multiply-add per p in increasing order, then added to C when accumulating), then, when ep
+//     is not null, finished by it in registers (TileEpilogue) before it is stored.
 //   Kernel::pack_b(b, ldb, k, nr, dst) writes dst (k x NR), dst[p * NR + j] = b[j * ldb + p] for
 //     j < nr: the transpose of nr rows of a row-major matrix (columns past nr are unspecified).
+//   Kernel::gemv<ALayout>(mr, kc, a, lda, b, b_rs, c, ldc, accumulate) is the one-column case
+//     (n = 1, B(p, 0) = b[p * b_rs]) for mr <= Kernel::MV rows, vectorised over the rows, each
+//     element computed as run computes it.
+// Epilogue (GemmArgs::epilogue): the kernel finishes each element before storing it: the bias
+// is added to the first k block's sum (stored, not accumulated), the ReLU or gate applied to the
+// last block's, so every element gets bias + block 1 + block 2 ... as when C is preset to the
+// bias, then the elementwise function, as a separate pass would.
 #pragma once
 #include <cstddef>
 
@@ -29,6 +38,15 @@
 #include "core/gemm_internal.h"
 
 namespace {
+
+// what one kernel call does to its tile before storing it, each pointer offset to the tile
+struct TileEpilogue {
+    const float* row_bias;   // (mr) out = row_bias[r] + out, or null
+    const float* col_bias;   // (nr) out = col_bias[j] + out, or null
+    bool relu;               // out = out > 0 ? out : 0
+    const float* gate;       // (mr x ld_gate) out = gate(r, j) > 0 ? out : 0, or null
+    int ld_gate;
+};
 
 constexpr int kKcMax = 320;   // a (kc x 32) float panel of B stays in a 48 KiB L1
 
@@ -38,6 +56,37 @@ enum class ALayout { rows, columns };
 struct TileGrid {
     int n_panels, row_chunks, panels_per_chunk, kc_step;
 };
+
+// the epilogue of the kernel call on C rows [i0, ...) x columns [j0, ...) for one k block: the
+// bias after the first block, the ReLU or gate after the last; false when there is nothing to do
+bool tile_epilogue(const GemmArgs& g, int i0, int j0, bool first, bool last, TileEpilogue* out) {
+    if (!g.epilogue) return false;
+    const GemmEpilogue& e = *g.epilogue;
+    out->row_bias = first && e.row_bias ? e.row_bias + i0 : nullptr;
+    out->col_bias = first && e.col_bias ? e.col_bias + j0 : nullptr;
+    out->relu = last && e.relu;
+    out->gate = last && e.gate ? e.gate + size_t(i0) * e.ld_gate + j0 : nullptr;
+    out->ld_gate = e.ld_gate;
+    return out->row_bias || out->col_bias || out->relu || out->gate;
+}
+
+// the epilogue on C rows [i0, i0 + mr) x columns [j0, j0 + nr) as stored (plain loops, for the
+// one-column and empty products)
+void finish_stored(const GemmArgs& g, int i0, int mr, int j0, int nr, bool first, bool last) {
+    TileEpilogue ep;
+    if (!tile_epilogue(g, i0, j0, first, last, &ep)) return;
+    for (int r = 0; r < mr; ++r) {
+        float* c = g.c + size_t(i0 + r) * g.ldc + j0;
+        for (int j = 0; j < nr; ++j) {
+            float v = c[j];
+            if (ep.row_bias) v = ep.row_bias[r] + v;
+            if (ep.col_bias) v = ep.col_bias[j] + v;
+            if (ep.relu) v = v > 0.0f ? v : 0.0f;
+            if (ep.gate) v = ep.gate[size_t(r) * ep.ld_gate + j] > 0.0f ? v : 0.0f;
+            c[j] = v;
+        }
+    }
+}
 
 // C tile (rows of one chunk x NR columns of one panel); b (k x nr) is the panel's B, row stride b_rs
 template <class Kernel, ALayout L>
@@ -56,8 +105,28 @@ void compute_tile(const GemmArgs& g, const TileGrid& t, int tile, const float* b
         for (int i0 = i_begin; i0 < i_end; i0 += MR) {
             const int mr = i_end - i0 < MR ? i_end - i0 : MR;
             const float* a = g.a + size_t(i0) * g.a_rs + size_t(p0) * g.a_cs;
+            TileEpilogue ep;
+            const bool finish = tile_epilogue(g, i0, j0, p0 == 0, p0 + kc == g.k, &ep);
             Kernel::template run<L>(mr, nr, kc, a, lda, b + size_t(p0) * b_rs, b_rs,
-                                    g.c + size_t(i0) * g.ldc + j0, g.ldc, acc);
+                                    g.c + size_t(i0) * g.ldc + j0, g.ldc, acc, finish ? &ep : nullptr);
+        }
+    }
+}
+
+// C (m x 1): the rows in groups of Kernel::MV, each k block by Kernel::gemv (serial: a
+// one-column product is too small to split)
+template <class Kernel, ALayout L>
+void run_column(const GemmArgs& g, int kc_step) {
+    const int lda = L == ALayout::rows ? g.a_rs : g.a_cs;
+    for (int p0 = 0; p0 < g.k; p0 += kc_step) {
+        const int kc = g.k - p0 < kc_step ? g.k - p0 : kc_step;
+        const bool acc = g.accumulate || p0 > 0;
+        for (int i0 = 0; i0 < g.m; i0 += Kernel::MV) {
+            const int mr = g.m - i0 < Kernel::MV ? g.m - i0 : Kernel::MV;
+            const float* a = g.a + size_t(i0) * g.a_rs + size_t(p0) * g.a_cs;
+            Kernel::template gemv<L>(mr, kc, a, lda, g.b + size_t(p0) * g.b_rs, g.b_rs,
+                                     g.c + size_t(i0) * g.ldc, g.ldc, acc);
+            finish_stored(g, i0, mr, 0, 1, p0 == 0, p0 + kc == g.k);
         }
     }
 }
@@ -119,6 +188,7 @@ void gemm_blocked(const GemmArgs& g) {
         if (!g.accumulate)
             for (int i = 0; i < g.m; ++i)
                 for (int j = 0; j < g.n; ++j) g.c[size_t(i) * g.ldc + j] = 0.0f;
+        finish_stored(g, 0, g.m, 0, g.n, true, true);
         return;
     }
     TileGrid t;
@@ -135,6 +205,11 @@ void gemm_blocked(const GemmArgs& g) {
     // k blocks of equal size, each at most kKcMax
     const int k_blocks = (g.k + kKcMax - 1) / kKcMax;
     t.kc_step = (g.k + k_blocks - 1) / k_blocks;
+    if (g.n == 1) {
+        if (g.a_cs == 1) run_column<Kernel, ALayout::rows>(g, t.kc_step);
+        else run_column<Kernel, ALayout::columns>(g, t.kc_step);
+        return;
+    }
     if (g.a_cs == 1) run_tiles<Kernel, ALayout::rows>(g, t);
     else run_tiles<Kernel, ALayout::columns>(g, t);
 }

@@ -9,6 +9,8 @@
 // packed by transposition when b_rs == 1.
 #pragma once
 
+#include "core/gemm.h"
+
 struct GemmArgs {
     int m, n, k;
     const float* a;
@@ -19,14 +21,17 @@ struct GemmArgs {
     int ldc;
     bool accumulate;
     float* b_pack;     // workspace for packed B panels when b_cs != 1: NR * k floats when serial,
-                       // ceil(n / NR) * NR * k when threaded
+                       // ceil(n / NR) * NR * k when threaded; 64-byte aligned
     int threads;       // OpenMP threads to use (1 = serial)
+    const GemmEpilogue* epilogue;   // null: none
 };
 
 // register tile (MR rows x NR columns) of each kernel family; NR sizes the pack workspace
 constexpr int kGemmMrAvx512 = 12, kGemmNrAvx512 = 32;
 constexpr int kGemmMrAvx2 = 6, kGemmNrAvx2 = 16;
 constexpr int kGemmMrPortable = 4, kGemmNrPortable = 16;
+// byte alignment of the pack workspace: a packed panel row starts on a cache line
+constexpr int kGemmPackAlign = 64;
 
 void gemm_blocked_avx512(const GemmArgs& g);
 void gemm_blocked_avx2(const GemmArgs& g);

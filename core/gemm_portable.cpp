@@ -6,11 +6,12 @@ namespace {
 
 struct PortableKernel {
     static constexpr int MR = kGemmMrPortable, NR = kGemmNrPortable;
+    static constexpr int MV = MR;   // rows of one gemv call
 
     // C (mr x nr) [+]= A (mr x kc) B (kc x nr), nr == NR unless kEdge
     template <ALayout L, bool kEdge>
     static void tile(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
-                     float* c, int ldc, bool accumulate) {
+                     float* c, int ldc, bool accumulate, const TileEpilogue* ep) {
         float acc[MR][NR] = {};
         for (int p = 0; p < kc; ++p) {
             const float* bp = b + p * b_rs;
@@ -23,15 +24,39 @@ struct PortableKernel {
             }
         }
         for (int r = 0; r < mr; ++r)
-            for (int j = 0; j < nr; ++j)
-                c[r * ldc + j] = accumulate ? c[r * ldc + j] + acc[r][j] : acc[r][j];
+            for (int j = 0; j < nr; ++j) {
+                float out = accumulate ? c[r * ldc + j] + acc[r][j] : acc[r][j];
+                if (ep) {
+                    if (ep->row_bias) out = ep->row_bias[r] + out;
+                    if (ep->col_bias) out = ep->col_bias[j] + out;
+                    if (ep->relu) out = out > 0.0f ? out : 0.0f;
+                    if (ep->gate) out = ep->gate[size_t(r) * ep->ld_gate + j] > 0.0f ? out : 0.0f;
+                }
+                c[r * ldc + j] = out;
+            }
     }
 
     template <ALayout L>
     static void run(int mr, int nr, int kc, const float* a, int lda, const float* b, int b_rs,
-                    float* c, int ldc, bool accumulate) {
-        if (nr == NR) tile<L, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
-        else tile<L, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate);
+                    float* c, int ldc, bool accumulate, const TileEpilogue* ep) {
+        if (nr == NR) tile<L, false>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+        else tile<L, true>(mr, nr, kc, a, lda, b, b_rs, c, ldc, accumulate, ep);
+    }
+
+    // c (mr rows, stride ldc) [+]= A (mr x kc) b, b[p * b_rs], as tile computes one column
+    template <ALayout L>
+    static void gemv(int mr, int kc, const float* a, int lda, const float* b, int b_rs, float* c,
+                     int ldc, bool accumulate) {
+        float acc[MV] = {};
+        for (int p = 0; p < kc; ++p) {
+            const float bv = b[size_t(p) * b_rs];
+            for (int r = 0; r < mr; ++r)
+                acc[r] += (L == ALayout::rows ? a[r * lda + p] : a[p * lda + r]) * bv;
+        }
+        for (int r = 0; r < mr; ++r) {
+            float* cp = c + size_t(r) * ldc;
+            *cp = accumulate ? *cp + acc[r] : acc[r];
+        }
     }
 
     // dst (k x NR) = transpose of b's rows 0 .. nr - 1 (each k long, stride ldb)

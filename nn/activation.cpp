@@ -32,15 +32,29 @@ inline float exp_bounded(float x) {
     return p * scale;
 }
 
+// tanh(a) for a = |x| < 0.625: the odd polynomial a + a^3 P(a^2) of Cephes' tanhf
+inline float tanh_small(float a) {
+    const float z = a * a;
+    float p = -5.70498872745e-3f;
+    p = p * z + 2.06390887954e-2f;
+    p = p * z - 5.37397155531e-2f;
+    p = p * z + 1.33314422036e-1f;
+    p = p * z - 3.33332819422e-1f;
+    return a + a * (z * p);
+}
+
+// above this 2|x| the exponential of tanh is clamped (tanh is 1 in float there)
+constexpr float kTanhTwiceMax = 20.0f;
+
 // softplus threshold: above it softplus(x) = x and Mish(x) = x (torch's default)
 constexpr float kMishThreshold = 20.0f;
 // below it e^x would leave the normal floats; Mish is within 1e-35 of 0 there
 constexpr float kMishLow = -87.0f;
 
-// Mish works on blocks whose clamped inputs are staged in a small buffer: clamping in the same
-// loop as the arithmetic lets gcc fold the constant bounds into separate branches, and a loop
-// with branches around float operations (which may trap) is not vectorized.
-constexpr int kMishBlock = 256;
+// Mish and tanh work on blocks whose clamped inputs are staged in a small buffer: clamping in
+// the same loop as the arithmetic lets gcc fold the constant bounds into separate branches, and
+// a loop with branches around float operations (which may trap) is not vectorized.
+constexpr int kStagedBlock = 256;
 
 // c (n) = x (n) clamped to [kMishLow, kMishThreshold]; NaN becomes kMishLow, so the exponential
 // always gets a number (the forward result still carries the NaN through x)
@@ -99,8 +113,27 @@ void relu_backward(const float* y, const float* dy, float* dx, int n) {
     }
 }
 
-void tanh_forward(const float* x, float* y, int n) {
-    for (int i = 0; i < n; ++i) y[i] = std::tanh(x[i]);
+VECTOR_CLONES void tanh_forward(const float* x, float* y, int n) {
+    // per block, in loops without branches: the polynomial for small |x| and c = 2|x| clamped;
+    // 1 - 2 / (e^c + 1) for the others; then the one that applies, with the sign of x (so
+    // tanh(-0) = -0), NaN passed through. Within 1.4e-7 relative (1.3 ulp) of the exact tanh.
+    float c[kStagedBlock];       // (block) clamped 2|x|, then tanh there
+    float small[kStagedBlock];   // (block) the polynomial at |x|
+    for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
+        const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
+        for (int j = 0; j < len; ++j) {
+            const float a = std::fabs(x[i0 + j]);
+            const float twice = a * 2.0f;
+            c[j] = twice < kTanhTwiceMax ? twice : kTanhTwiceMax;
+            small[j] = tanh_small(a);
+        }
+        for (int j = 0; j < len; ++j) c[j] = 1.0f - 2.0f / (exp_bounded(c[j]) + 1.0f);
+        for (int j = 0; j < len; ++j) {
+            const float v = x[i0 + j];
+            const float t = std::copysign(std::fabs(v) < 0.625f ? small[j] : c[j], v);
+            y[i0 + j] = v != v ? v : t;
+        }
+    }
 }
 
 void tanh_backward(const float* y, const float* dy, float* dx, int n) {
@@ -111,9 +144,9 @@ VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
     // per block: clamp x to [kMishLow, kMishThreshold], then y = x t with t = tanh(softplus)
     // at the clamped x; above the threshold t is exactly 1, so y = x there, and below kMishLow
     // y = kMishLow t, within 1e-35 of 0
-    float c[kMishBlock];   // (block) clamped inputs
-    for (int i0 = 0; i0 < n; i0 += kMishBlock) {
-        const int len = n - i0 < kMishBlock ? n - i0 : kMishBlock;
+    float c[kStagedBlock];   // (block) clamped inputs
+    for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
+        const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
         mish_clamp(x + i0, c, len);
         for (int j = 0; j < len; ++j) {
             const float v = x[i0 + j];
@@ -129,9 +162,9 @@ VECTOR_CLONES void mish_backward(const float* x, const float* dy, float* dx, int
     // Mish'(x) = t + x sigmoid(x) (1 - t^2) with t = w / (w + 2), sigmoid = e / (1 + e) and
     // 1 - t^2 = 4 (e + 1)^2 / (w + 2)^2, so Mish'(x) = t + x 4 e (e + 1) / (w + 2)^2 (one
     // division); evaluated at the clamped x, the slope is exactly 1 above the threshold
-    float c[kMishBlock];   // (block) clamped inputs
-    for (int i0 = 0; i0 < n; i0 += kMishBlock) {
-        const int len = n - i0 < kMishBlock ? n - i0 : kMishBlock;
+    float c[kStagedBlock];   // (block) clamped inputs
+    for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
+        const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
         mish_clamp(x + i0, c, len);
         for (int j = 0; j < len; ++j) {
             const float e = exp_bounded(c[j]);

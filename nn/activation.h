@@ -7,6 +7,8 @@
 //   activation_forward(Activation::mish, z, a, n);
 //   activation_backward(Activation::mish, z, a, da, dz, n);
 //
+// tanh is computed without libm (a polynomial near 0, one exponential elsewhere), branch free so
+// that it vectorizes, within 1.4e-7 relative of the exact function.
 // Mish(x) = x tanh(softplus(x)) with softplus(x) = x above 20 (torch's threshold). It is
 // computed with one exponential, tanh(log(1 + e^x)) = w / (w + 2) where w = e^x (e^x + 2),
 // using a branch-free exponential that vectorizes; the result is within a few float ulps of

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/vector_clones.h"
+#include "nn/two_tasks.h"
 
 namespace {
 
@@ -13,29 +14,41 @@ struct AdamFactors {
     float bias2_sqrt;  // sqrt(1 - beta2^t)
 };
 
-// the update of p (n) from g (n) and the moments m, v (n), in torch's operand order
-// (add with alpha, addcmul, addcdiv)
-VECTOR_CLONES void adam_update(const AdamFactors& f, const float* g, float* p, float* m,
-                                  float* v, int n) {
+// the update of parameter p from its gradient g and moments m, v, in torch's operand order
+// (add with alpha, addcmul, addcdiv); returns the new p
+INLINE_KERNEL float adam_element(const AdamFactors& f, float g, float p, float* m, float* v) {
+    const float grad = g + f.weight_decay * p;
+    *m = *m * f.beta1 + f.one_minus_beta1 * grad;
+    *v = *v * f.beta2 + f.one_minus_beta2 * grad * grad;
+    const float denom = std::sqrt(*v) / f.bias2_sqrt + f.eps;
+    return p + (-f.step_size) * *m / denom;
+}
+
+// p (n), m, v (n) updated from g (n); the arrays do not overlap (restrict: the loop vectorises
+// without run-time overlap checks)
+VECTOR_CLONES void adam_update(const AdamFactors& f, const float* __restrict__ g,
+                               float* __restrict__ p, float* __restrict__ m, float* __restrict__ v,
+                               int n) {
+    for (int i = 0; i < n; ++i) p[i] = adam_element(f, g[i], p[i], m + i, v + i);
+}
+
+// the same, then t (n) = keep t + tau p with the new p (polyak_update's arithmetic)
+VECTOR_CLONES void adam_update_polyak(const AdamFactors& f, const float* __restrict__ g,
+                                      float* __restrict__ p, float* __restrict__ m,
+                                      float* __restrict__ v, float keep, float tau,
+                                      float* __restrict__ t, int n) {
     for (int i = 0; i < n; ++i) {
-        const float grad = g[i] + f.weight_decay * p[i];
-        m[i] = m[i] * f.beta1 + f.one_minus_beta1 * grad;
-        v[i] = v[i] * f.beta2 + f.one_minus_beta2 * grad * grad;
-        const float denom = std::sqrt(v[i]) / f.bias2_sqrt + f.eps;
-        p[i] = p[i] + (-f.step_size) * m[i] / denom;
+        const float updated = adam_element(f, g[i], p[i], m + i, v + i);
+        p[i] = updated;
+        t[i] = keep * t[i] + tau * updated;
     }
 }
 
-}  // namespace
-
-Adam::Adam(int param_count, const AdamConfig& cfg)
-    : config(cfg), m(size_t(param_count), 0.0f), v(size_t(param_count), 0.0f) {}
-
-void Adam::step(ParamStore* store) {
-    assert(size_t(store->size()) == m.size());
-    step_count += 1;
-    const double bias1 = 1.0 - std::pow(config.beta1, double(step_count));
-    const double bias2 = 1.0 - std::pow(config.beta2, double(step_count));
+// the factors of adam's step step_count
+AdamFactors step_factors(const Adam& adam) {
+    const AdamConfig& config = adam.config;
+    const double bias1 = 1.0 - std::pow(config.beta1, double(adam.step_count));
+    const double bias2 = 1.0 - std::pow(config.beta2, double(adam.step_count));
     AdamFactors f;
     f.beta1 = float(config.beta1);
     f.one_minus_beta1 = float(1.0 - config.beta1);
@@ -45,7 +58,61 @@ void Adam::step(ParamStore* store) {
     f.weight_decay = float(config.weight_decay);
     f.step_size = float(config.lr / bias1);
     f.bias2_sqrt = float(std::sqrt(bias2));
-    adam_update(f, store->grads(), store->values(), m.data(), v.data(), store->size());
+    return f;
+}
+
+// below this many parameters a step is not worth a second thread
+constexpr int kTwoThreadsFrom = 1 << 15;
+
+// update(begin, count) over [0, n): in two halves on two threads when they are available and n
+// is large (every element is computed the same way in either case), else at once
+template <class Update>
+void over_parameters(int n, Update&& update) {
+    if (n < kTwoThreadsFrom || !two_threads_available()) {
+        update(0, n);
+        return;
+    }
+    const int half = n / 2 / 16 * 16;   // a multiple of 16 floats: whole vectors on both sides
+    run_two_tasks([&](int task) { task == 0 ? update(0, half) : update(half, n - half); });
+}
+
+}  // namespace
+
+Adam::Adam(int param_count, const AdamConfig& cfg)
+    : config(cfg), m(size_t(param_count), 0.0f), v(size_t(param_count), 0.0f) {}
+
+void Adam::step(ParamStore* store) {
+    assert(size_t(store->size()) == m.size());
+    begin_step();
+    update_range(store, 0, store->size(), 0.0f, nullptr);
+}
+
+void Adam::step(ParamStore* store, float tau, ParamStore* target) {
+    assert(size_t(store->size()) == m.size() && target->size() == store->size());
+    begin_step();
+    update_range(store, 0, store->size(), tau, target);
+}
+
+void Adam::begin_step() { step_count += 1; }
+
+void Adam::update_range(ParamStore* store, int offset, int count, float tau, ParamStore* target) {
+    assert(offset >= 0 && count >= 0 && size_t(offset) + size_t(count) <= m.size());
+    assert(!target || target->size() == store->size());
+    const AdamFactors f = step_factors(*this);
+    const float* g = store->grads() + offset;
+    float* p = store->values() + offset;
+    float* mo = m.data() + offset;
+    float* vo = v.data() + offset;
+    if (!target) {
+        over_parameters(count, [&](int i, int n) {
+            adam_update(f, g + i, p + i, mo + i, vo + i, n);
+        });
+        return;
+    }
+    float* t = target->values() + offset;
+    over_parameters(count, [&](int i, int n) {
+        adam_update_polyak(f, g + i, p + i, mo + i, vo + i, 1.0f - tau, tau, t + i, n);
+    });
 }
 
 void adam_save(const Adam& adam, const std::string& prefix, TensorFileWriter* writer) {

@@ -8,7 +8,8 @@
 //   g += weight_decay p;  m = beta1 m + (1 - beta1) g;  v = beta2 v + (1 - beta2) g^2;
 //   p -= (lr / (1 - beta1^t)) m / (sqrt(v) / sqrt(1 - beta2^t) + eps)
 // The scalar factors are computed in double and rounded to float once, as torch does.
-// The state (step_count, m, v) is public for checkpointing.
+// The state (step_count, m, v) is public for checkpointing. Large stores are updated in two
+// halves on two threads when the caller has them (nn/two_tasks.h), with the same bits.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -37,6 +38,16 @@ struct Adam {
 
     // one update of store's values from its gradients; store->size() must equal m.size()
     void step(ParamStore* store);
+    // the same, and target = (1 - tau) target + tau store with the new values, in the same pass
+    // over the parameters (the bits of step, then polyak_update)
+    void step(ParamStore* store, float tau, ParamStore* target);
+
+    // One step taken range by range, each range right after its gradients are complete (while
+    // they are in cache): begin_step() once, then update_range on disjoint ranges that together
+    // cover the store, in any order, from any threads. With target, the polyak update of that
+    // range as in step(store, tau, target). The result is that of step.
+    void begin_step();
+    void update_range(ParamStore* store, int offset, int count, float tau, ParamStore* target);
 };
 
 // checkpoint entries under prefix: <prefix>/m, <prefix>/v f32 (param_count), <prefix>/step i64 (1)

@@ -1,14 +1,16 @@
 #include "nn/linear.h"
 
-#include <cstring>
+#include <cstddef>
 
 #include "core/gemm.h"
 
 void linear_forward(const float* x, const float* W, const float* b, int B, int in, int out,
                     float* y) {
-    // every row starts as the bias, then x W^T is added
-    for (int r = 0; r < B; ++r) std::memcpy(y + size_t(r) * out, b, size_t(out) * sizeof(float));
-    gemm_nt(B, out, in, x, in, W, in, y, out, true);
+    // x W^T with the bias added in the product's epilogue (the bits of y preset to the bias and
+    // x W^T added to it)
+    GemmEpilogue bias;
+    bias.col_bias = b;
+    gemm_nt(B, out, in, x, in, W, in, y, out, false, bias);
 }
 
 void linear_backward(const float* dy, const float* x, const float* W, int B, int in, int out,

@@ -3,8 +3,9 @@
 #include <cassert>
 #include <cstring>
 
+#include "core/gemm.h"
 #include "nn/init.h"
-#include "nn/linear.h"
+#include "nn/two_tasks.h"
 
 Mlp::Mlp(const std::vector<int>& sizes, Activation hidden, Activation output, ParamStore* store)
     : sizes_(sizes), hidden_(hidden), output_(output) {
@@ -40,83 +41,247 @@ void Mlp::init_default(float* params, Rng* rng) const {
         init_linear_default(params + layer.weight, params + layer.bias, layer.in, layer.out, rng);
 }
 
+namespace {
+
+// dst (cols x ldd) = transpose of src (rows x lds), in 8 x 8 blocks so that both sides are read
+// and written a cache line at a time
+void transpose(const float* src, int lds, int rows, int cols, float* dst, int ldd) {
+    constexpr int kBlock = 8;
+    for (int i0 = 0; i0 < rows; i0 += kBlock) {
+        const int i1 = i0 + kBlock < rows ? i0 + kBlock : rows;
+        for (int j0 = 0; j0 < cols; j0 += kBlock) {
+            const int j1 = j0 + kBlock < cols ? j0 + kBlock : cols;
+            for (int j = j0; j < j1; ++j)
+                for (int i = i0; i < i1; ++i) dst[size_t(j) * ldd + i] = src[size_t(i) * lds + j];
+        }
+    }
+}
+
+// the epilogue of a layer's product: its bias (per output unit), and the ReLU when it is the
+// activation
+GemmEpilogue bias_epilogue(const float* bias, Activation act, bool per_row) {
+    GemmEpilogue e;
+    (per_row ? e.row_bias : e.col_bias) = bias;
+    e.relu = act == Activation::relu;
+    return e;
+}
+
+// the epilogue of an input-gradient product below a layer with activation act: the ReLU
+// backward as a gate on that layer's output y (stride ld)
+GemmEpilogue gate_epilogue(Activation act, const float* y, int ld) {
+    GemmEpilogue e;
+    if (act == Activation::relu) {
+        e.gate = y;
+        e.ld_gate = ld;
+    }
+    return e;
+}
+
+// whether an activation's forward or backward still needs its own pass after the product
+bool needs_pass(Activation act) { return act != Activation::none && act != Activation::relu; }
+
+}  // namespace
+
+const float* Mlp::pre_activation(const MlpTape* tape, int l) const {
+    return activation_needs_input(activation(l)) ? tape->at(tape->pre_[size_t(l)]) : nullptr;
+}
+
 const float* Mlp::forward(const float* params, const float* x, int B, MlpTape* tape) const {
     assert(tape->in_dim_ == in_dim() && tape->layer_count_ == layer_count());
     assert(B >= 0 && B <= tape->max_batch_);
     tape->batch_ = B;
+    tape->columns_ = B >= tape->columns_from_;
+    return tape->columns_ ? forward_columns(params, x, B, tape) : forward_rows(params, x, B, tape);
+}
+
+const float* Mlp::forward_rows(const float* params, const float* x, int B, MlpTape* tape) const {
     float* input = tape->at(tape->input_);
     std::memcpy(input, x, size_t(B) * size_t(in_dim()) * sizeof(float));
-    // each layer: z = x W^T + b into the pre-activation (or straight into the output when the
-    // backward needs only the output), then the activation
+    // each layer: z (B x out) = x W^T + b (and the ReLU) into the pre-activation (or straight
+    // into the output when the backward needs only the output), then any other activation
     const float* layer_in = input;
     for (int l = 0; l < layer_count(); ++l) {
         const MlpLayer& layer = layers_[size_t(l)];
         const Activation act = activation(l);
         float* y = tape->out(l);
         float* z = activation_needs_input(act) ? tape->at(tape->pre_[size_t(l)]) : y;
-        linear_forward(layer_in, params + layer.weight, params + layer.bias, B, layer.in,
-                       layer.out, z);
-        activation_forward(act, z, y, B * layer.out);
+        gemm_nt(B, layer.out, layer.in, layer_in, layer.in, params + layer.weight, layer.in, z,
+                layer.out, false, bias_epilogue(params + layer.bias, act, false));
+        if (needs_pass(act)) activation_forward(act, z, y, B * layer.out);
         layer_in = y;
     }
     return tape->output();
 }
 
-void Mlp::backward(const float* params, float* grads, MlpTape* tape, const float* dy,
-                   float* dx) const {
-    assert(tape->in_dim_ == in_dim() && tape->layer_count_ == layer_count());
-    const int B = tape->batch_;
-    // the gradient flows down through the two scratch buffers: the activation backward turns
-    // d(output) into d(pre-activation) in place, the linear backward writes d(input) into the
-    // other buffer (or into dx below the first layer)
-    float* cur = tape->at(tape->grad_a_);
-    float* next = tape->at(tape->grad_b_);
-    const float* grad_out = dy;
-    for (int l = layer_count() - 1; l >= 0; --l) {
+const float* Mlp::forward_columns(const float* params, const float* x, int B, MlpTape* tape) const {
+    const int ld = tape->ld_;
+    float* input = tape->at(tape->input_);
+    transpose(x, in_dim(), B, in_dim(), input, ld);
+    // each layer: z^T (out x B) = W x^T + b (and the ReLU), then any other activation row by row
+    const float* layer_in = input;
+    for (int l = 0; l < layer_count(); ++l) {
         const MlpLayer& layer = layers_[size_t(l)];
         const Activation act = activation(l);
-        const float* grad_pre = grad_out;
-        if (act != Activation::none) {
-            const float* pre =
-                activation_needs_input(act) ? tape->at(tape->pre_[size_t(l)]) : nullptr;
-            activation_backward(act, pre, tape->out(l), grad_out, cur, B * layer.out);
-            grad_pre = cur;
-        }
+        float* y = tape->out(l);
+        float* z = activation_needs_input(act) ? tape->at(tape->pre_[size_t(l)]) : y;
+        gemm_nn(layer.out, B, layer.in, params + layer.weight, layer.in, layer_in, ld, z, ld, false,
+                bias_epilogue(params + layer.bias, act, true));
+        if (needs_pass(act))
+            for (int o = 0; o < layer.out; ++o)
+                activation_forward(act, z + size_t(o) * ld, y + size_t(o) * ld, B);
+        layer_in = y;
+    }
+    float* output = tape->at(tape->output_);
+    transpose(layer_in, ld, out_dim(), B, output, out_dim());
+    return output;
+}
+
+void Mlp::backward(const float* params, float* grads, MlpTape* tape, const float* dy, float* dx,
+                   const MlpBackwardOptions& options) const {
+    assert(tape->in_dim_ == in_dim() && tape->layer_count_ == layer_count());
+    const int dx_end = options.dx_end < 0 ? in_dim() : options.dx_end;
+    assert(options.dx_begin >= 0 && options.dx_begin <= dx_end && dx_end <= in_dim());
+    const bool overwrite = options.overwrite_grads;
+    if (tape->columns_)
+        backward_columns(params, grads, tape, dy, dx, overwrite, options.dx_begin, dx_end);
+    else
+        backward_rows(params, grads, tape, dy, dx, overwrite, options.dx_begin, dx_end);
+}
+
+void Mlp::backward_rows(const float* params, float* grads, MlpTape* tape, const float* dy,
+                        float* dx, bool overwrite, int dx_begin, int dx_end) const {
+    const int B = tape->batch_;
+    const float* ones = tape->at(tape->ones_);
+    // the gradient flows down through the two scratch buffers (B x width): the output
+    // activation's backward turns dy into d(pre-activation); below, each input-gradient product
+    // applies the ReLU backward in its epilogue (other activations in a pass after it)
+    float* cur = tape->at(tape->grad_a_);
+    float* next = tape->at(tape->grad_b_);
+    const float* grad_pre = dy;
+    const int top = layer_count() - 1;
+    if (activation(top) != Activation::none) {
+        const Activation act = activation(top);
+        activation_backward(act, pre_activation(tape, top), tape->out(top), dy, cur, B * out_dim());
+        grad_pre = cur;
+    }
+    for (int l = top; l >= 0; --l) {
+        const MlpLayer& layer = layers_[size_t(l)];
+        const float* W = params + layer.weight;
         const float* layer_in = l == 0 ? tape->at(tape->input_) : tape->out(l - 1);
-        float* grad_in = l == 0 ? dx : next;
-        float* dW = grads ? grads + layer.weight : nullptr;
-        float* db = grads ? grads + layer.bias : nullptr;
-        linear_backward(grad_pre, layer_in, params + layer.weight, B, layer.in, layer.out,
-                        grad_in, dW, db);
-        // the next layer down works in place on the gradient just written
-        grad_out = next;
+        if (grads) {
+            // dW (out x in) [+]= dz^T x;  db (1 x out) [+]= 1^T dz
+            gemm_tn(layer.out, layer.in, B, grad_pre, layer.out, layer_in, layer.in,
+                    grads + layer.weight, layer.in, !overwrite);
+            gemm_nn(1, layer.out, B, ones, B, grad_pre, layer.out, grads + layer.bias, layer.out,
+                    !overwrite);
+        }
+        if (l > 0) {
+            // d(pre-activation) of the layer below (B x in) = dz W, through its activation
+            const Activation below = activation(l - 1);
+            gemm_nn(B, layer.in, layer.out, grad_pre, layer.out, W, layer.in, next, layer.in, false,
+                    gate_epilogue(below, layer_in, layer.in));
+            if (needs_pass(below))
+                activation_backward(below, pre_activation(tape, l - 1), layer_in, next, next,
+                                    B * layer.in);
+            grad_pre = next;
+            float* swap = cur;
+            cur = next;
+            next = swap;
+        } else if (dx) {
+            const int cols = dx_end - dx_begin;
+            gemm_nn(B, cols, layer.out, grad_pre, layer.out, W + dx_begin, layer.in, dx, cols, false);
+        }
+    }
+}
+
+void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, const float* dy,
+                           float* dx, bool overwrite, int dx_begin, int dx_end) const {
+    const int B = tape->batch_, ld = tape->ld_;
+    const float* ones = tape->at(tape->ones_);
+    // as backward_rows with every gradient transposed, (width x ld): dy comes in row-major
+    float* cur = tape->at(tape->grad_a_);
+    float* next = tape->at(tape->grad_b_);
+    const int top = layer_count() - 1;
+    transpose(dy, out_dim(), B, out_dim(), cur, ld);
+    if (activation(top) != Activation::none) {
+        const Activation act = activation(top);
+        const float* pre = pre_activation(tape, top);
+        const float* y = tape->out(top);
+        for (int o = 0; o < out_dim(); ++o) {
+            const size_t row = size_t(o) * ld;
+            activation_backward(act, pre ? pre + row : nullptr, y + row, cur + row, cur + row, B);
+        }
+    }
+    for (int l = top; l >= 0; --l) {
+        const MlpLayer& layer = layers_[size_t(l)];
+        const float* W = params + layer.weight;
+        const float* layer_in = l == 0 ? tape->at(tape->input_) : tape->out(l - 1);
+        // the layer's parameter gradients and the gradient below it are independent products,
+        // run on two threads when the caller has them
+        auto parameter_gradients = [&] {
+            // dW (out x in) [+]= dz^T (x^T)^T;  db (out x 1) [+]= dz^T 1
+            gemm_nt(layer.out, layer.in, B, cur, ld, layer_in, ld, grads + layer.weight, layer.in,
+                    !overwrite);
+            gemm_nn(layer.out, 1, B, cur, ld, ones, 1, grads + layer.bias, 1, !overwrite);
+        };
+        auto input_gradient = [&] {
+            if (l > 0) {
+                // d(pre-activation)^T of the layer below (in x B) = W^T dz^T, through its activation
+                const Activation below = activation(l - 1);
+                gemm_tn(layer.in, B, layer.out, W, layer.in, cur, ld, next, ld, false,
+                        gate_epilogue(below, layer_in, ld));
+                if (needs_pass(below)) {
+                    const float* pre = pre_activation(tape, l - 1);
+                    for (int i = 0; i < layer.in; ++i) {
+                        const size_t row = size_t(i) * ld;
+                        activation_backward(below, pre ? pre + row : nullptr, layer_in + row,
+                                            next + row, next + row, B);
+                    }
+                }
+            } else if (dx) {
+                // the chosen input columns: rows [dx_begin, dx_end) of dx^T, then row-major
+                const int cols = dx_end - dx_begin;
+                gemm_tn(cols, B, layer.out, W + dx_begin, layer.in, cur, ld, next, ld, false);
+                transpose(next, ld, cols, B, dx, cols);
+            }
+        };
+        if (grads && (l > 0 || dx)) {
+            run_two_tasks([&](int task) {
+                if (task == 0) parameter_gradients();
+                else input_gradient();
+            });
+        } else {
+            if (grads) parameter_gradients();
+            input_gradient();
+        }
         float* swap = cur;
         cur = next;
         next = swap;
     }
 }
 
-MlpTape::MlpTape(const Mlp& net, int max_batch)
-    : max_batch_(max_batch), in_dim_(net.in_dim()), layer_count_(net.layer_count()) {
+MlpTape::MlpTape(const Mlp& net, int max_batch, int columns_from)
+    : max_batch_(max_batch), columns_from_(columns_from), ld_(spread_row_stride(max_batch)),
+      in_dim_(net.in_dim()), layer_count_(net.layer_count()) {
     assert(max_batch > 0);
-    const size_t rows = size_t(max_batch);
+    // an array of width w: (max_batch x w) row-major or (w x ld) feature-major, from a cache line
+    const size_t rows = size_t(ld_);
     size_t total = 0;
-    input_ = total;
-    total += rows * size_t(net.in_dim());
+    auto place = [&](int width) {
+        const size_t at = total;
+        total += round_up_to_line(rows * size_t(width));
+        return at;
+    };
+    input_ = place(net.in_dim());
     for (int l = 0; l < net.layer_count(); ++l) {
-        const size_t n = rows * size_t(net.layer(l).out);
-        out_.push_back(total);
-        total += n;
-        if (activation_needs_input(net.activation(l))) {
-            pre_.push_back(total);
-            total += n;
-        } else {
-            pre_.push_back(0);
-        }
+        out_.push_back(place(net.layer(l).out));
+        pre_.push_back(activation_needs_input(net.activation(l)) ? place(net.layer(l).out) : 0);
     }
-    grad_a_ = total;
-    total += rows * size_t(net.max_width());
-    grad_b_ = total;
-    total += rows * size_t(net.max_width());
+    output_ = place(net.out_dim());
+    ones_ = place(1);
+    const int scratch = net.in_dim() > net.max_width() ? net.in_dim() : net.max_width();
+    grad_a_ = place(scratch);
+    grad_b_ = place(scratch);
     buffer_.assign(total, 0.0f);
+    for (int b = 0; b < max_batch; ++b) buffer_[ones_ + size_t(b)] = 1.0f;
 }

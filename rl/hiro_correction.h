@@ -14,9 +14,14 @@
 // The controller's actor runs batched, on workspace sized once (relabel allocates nothing). Its
 // first layer is split by input: the state part W_s s_i + b is the same for the K candidates of
 // a step, so it is computed once per (segment, step) in one GEMM; each of the B x K x c rows
-// then adds its goal part W_g g~_i (G multiply-adds per unit) before the activation, and the
-// other layers run on chunks of chunk_rows rows (large GEMM products whose working set stays
-// in L2). The result equals the actor's own forward up to float rounding.
+// then adds its goal part W_g g~_i (G multiply-adds per unit) before the activation, row by row.
+// The other layers run on chunks of chunk_rows rows (products whose working set stays in L2) in
+// the feature-major layout of nn/mlp.h, one row per unit: the second layer's product W2 h1^T
+// (gemm_nt) transposes the row-major first layer panel by panel, the later ones are gemm_nn on
+// the weights as stored; bias and ReLU happen in the products' epilogues. The result equals the
+// actor's own forward up to float rounding. With two OpenMP threads, the two halves of the
+// segments are scored side by side, each in its own workspace (nn/two_tasks.h), with the same
+// bits as on one.
 //
 //   HiroCorrectionConfig cfg;
 //   cfg.state_dim = 30; cfg.action_dim = 8; cfg.segment_length = 10;
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "nn/cache_aligned.h"
 #include "rl/td3.h"
 
 struct HiroCorrectionConfig {
@@ -78,8 +84,20 @@ private:
     void carry(const float* states, int B);
     // shared_ (B c x H) = the first layer's state part of every (segment, step)
     void first_layer_states(const Td3& controller, const float* states, int B);
-    // predicted_ (n x A) = pi of rows [r0, r0 + n) of (b K + k) c + i
-    void forward_rows(const Td3& controller, int r0, int n);
+    // the controller's activations for one chunk of rows
+    struct Workspace {
+        std::vector<int> step_of_row;   // (chunk_rows) the (segment, step) b c + i of each row
+        CacheAlignedFloats first;       // (chunk_rows x ld_first_) first layer activations
+        CacheAlignedFloats units_a;     // (widest layer x ld_units_) later activations, ping
+        CacheAlignedFloats units_b;     // (widest layer x ld_units_) and pong
+    };
+
+    // the actor's output activation (A x ld_units_: before the bound, unit-major) of rows
+    // [r0, r0 + n) of (b K + k) c + i, in ws
+    const float* forward_rows(const Td3& controller, int r0, int n, Workspace* ws);
+    // scores_ of segments [b0, b1) (their candidates, K each), chunk by chunk, in ws
+    void score_segments(const Td3& controller, const float* actions, int b0, int b1,
+                        Workspace* ws);
     // scores_ (B x K) of candidates_, then the winners
     void score(const Td3& controller, const float* states, const float* actions, int B,
                float* relabeled, int* chosen);
@@ -92,7 +110,7 @@ private:
     std::vector<float> state_weight_;  // (H x S) the first layer's state columns, zeroed ones 0
     std::vector<float> goal_weight_;   // (G x H) its goal columns, transposed
     std::vector<float> shared_;        // (max_batch c x H) state part plus bias per step
-    std::vector<float> hidden_a_;      // (chunk_rows x widest layer) activations, ping
-    std::vector<float> hidden_b_;      // (chunk_rows x widest layer) and pong
-    std::vector<float> predicted_;     // (chunk_rows x A) controller actions
+    int ld_first_ = 0;                 // row stride of Workspace::first (>= H)
+    int ld_units_ = 0;                 // row stride of the unit-major activations (>= chunk_rows)
+    Workspace workspaces_[2];          // one per half of the segments (two threads)
 };

@@ -6,6 +6,7 @@
 
 #include "nn/loss.h"
 #include "nn/mlp_file.h"
+#include "nn/two_tasks.h"
 
 namespace {
 
@@ -38,7 +39,6 @@ TwinCritic::TwinCritic(const Td3Config& config, Rng* rng)
     tape1_ = MlpTape(q1_, max_batch_);
     tape2_ = MlpTape(q2_, max_batch_);
     xa_.assign(size_t(max_batch_) * size_t(in), 0.0f);
-    dxa_.assign(size_t(max_batch_) * size_t(in), 0.0f);
     y_.assign(size_t(max_batch_), 0.0f);
     dq1_.assign(size_t(max_batch_), 0.0f);
     dq2_.assign(size_t(max_batch_), 0.0f);
@@ -55,33 +55,46 @@ void TwinCritic::concat(const float* x, const float* a, int B) {
 }
 
 CriticStats TwinCritic::update(const float* x, const float* a, const float* r, const float* x2,
-                               const float* done, const float* a2, int B) {
+                               const float* done, const float* a2, int B, bool soft_update_target) {
     assert(B > 0 && B <= max_batch_);
-    // TD targets from the target critics at (x2, a2)
+    // TD targets from the target critics at (x2, a2); Q1 and Q2 (each with its own tape and its
+    // own range of the stores) run on two threads when the caller has them
     concat(x2, a2, B);
-    const float* q1t = q1_.forward(target_.values(), xa_.data(), B, &tape1_);
-    const float* q2t = q2_.forward(target_.values(), xa_.data(), B, &tape2_);
+    run_two_tasks([&](int critic) {
+        if (critic == 0) q1_.forward(target_.values(), xa_.data(), B, &tape1_);
+        else q2_.forward(target_.values(), xa_.data(), B, &tape2_);
+    });
+    const float* q1t = tape1_.output();
+    const float* q2t = tape2_.output();
     double sum_y = 0.0;
     for (int b = 0; b < B; ++b) {
         const float q_min = q2t[b] < q1t[b] ? q2t[b] : q1t[b];
         y_[size_t(b)] = r[b] + (gamma_ * (1.0f - done[b])) * q_min;
         sum_y += y_[size_t(b)];
     }
-    // both critics at (x, a), Huber against y, one Adam step on both
+    // both critics at (x, a), Huber against y, gradients and one Adam step on both. Q1 and Q2
+    // own disjoint ranges of the store: each writes its own gradients (no zeroing) and takes
+    // its range of the step right after them, while they are in cache
     concat(x, a, B);
-    const float* q1 = q1_.forward(params_.values(), xa_.data(), B, &tape1_);
-    const float* q2 = q2_.forward(params_.values(), xa_.data(), B, &tape2_);
+    float losses[2];
+    adam_.begin_step();
+    run_two_tasks([&](int critic) {
+        const Mlp& net = critic == 0 ? q1_ : q2_;
+        MlpTape* tape = critic == 0 ? &tape1_ : &tape2_;
+        float* dq = critic == 0 ? dq1_.data() : dq2_.data();
+        const float* q = net.forward(params_.values(), xa_.data(), B, tape);
+        losses[critic] = huber_loss(q, y_.data(), B, 1.0f, dq);
+        net.backward(params_.values(), params_.grads(), tape, dq, nullptr,
+                     MlpBackwardOptions{true, 0, -1});
+        adam_.update_range(&params_, net.param_offset(), net.param_count(), tau_,
+                           soft_update_target ? &target_ : nullptr);
+    });
+    const float* q1 = tape1_.output();
     double sum_q1 = 0.0;
     for (int b = 0; b < B; ++b) sum_q1 += q1[b];
-    const float loss1 = huber_loss(q1, y_.data(), B, 1.0f, dq1_.data());
-    const float loss2 = huber_loss(q2, y_.data(), B, 1.0f, dq2_.data());
-    params_.zero_grad();
-    q1_.backward(params_.values(), params_.grads(), &tape1_, dq1_.data(), nullptr);
-    q2_.backward(params_.values(), params_.grads(), &tape2_, dq2_.data(), nullptr);
-    adam_.step(&params_);
 
     CriticStats s;
-    s.loss = loss1 + loss2;
+    s.loss = losses[0] + losses[1];
     s.mean_q1 = float(sum_q1 / B);
     s.mean_target = float(sum_y / B);
     return s;
@@ -100,13 +113,9 @@ void TwinCritic::action_gradient(int critic, const float* dq, float* da) {
     assert(critic == 0 || critic == 1);
     const Mlp& net = critic == 0 ? q1_ : q2_;
     MlpTape* tape = critic == 0 ? &tape1_ : &tape2_;
-    const int B = tape->batch();
-    const int in = input_dim_ + action_dim_;
-    net.backward(params_.values(), nullptr, tape, dq, dxa_.data());
-    // the action columns of d[x | a]
-    for (int b = 0; b < B; ++b)
-        std::memcpy(da + size_t(b) * size_t(action_dim_), dxa_.data() + size_t(b) * size_t(in) + input_dim_,
-                    size_t(action_dim_) * sizeof(float));
+    // the action columns of d[x | a] only
+    net.backward(params_.values(), nullptr, tape, dq, da,
+                 MlpBackwardOptions{false, input_dim_, input_dim_ + action_dim_});
 }
 
 void TwinCritic::soft_update_target() { polyak_update(params_, tau_, &target_); }
@@ -154,6 +163,7 @@ Td3::Td3(const Td3Config& config, Rng* rng) : config_(config) {
     actor_adam_ = Adam(actor_params_.size(), AdamConfig{config.actor_lr, 0.9, 0.999, 1e-8, 0.0});
     act_tape_ = MlpTape(actor_, config.max_batch);
     train_tape_ = MlpTape(actor_, config.max_batch);
+    policy_tape_ = MlpTape(actor_, config.max_batch);
     const size_t rows = size_t(config.max_batch);
     const size_t actions = rows * size_t(config.action_dim);
     noise_.assign(actions, 0.0f);
@@ -196,12 +206,16 @@ void Td3::target_action(const float* x2, const float* z, int B, float* a2) {
         }
 }
 
-float Td3::actor_update(const float* x, int B) {
+float Td3::actor_update(const float* x, int B, bool soft_update_target) {
     assert(B > 0 && B <= config_.max_batch);
+    actor_.forward(actor_params_.values(), x, B, &policy_tape_);
+    return actor_step(x, B, soft_update_target);
+}
+
+float Td3::actor_step(const float* x, int B, bool soft_update_target) {
     const int A = config_.action_dim;
-    // policy actions and their Q1
-    const float* t = actor_.forward(actor_params_.values(), x, B, &train_tape_);
-    scale_by_bound(t, B, a_.data());
+    // policy actions (the forward on policy_tape_) and their Q1
+    scale_by_bound(policy_tape_.output(), B, a_.data());
     critic_.q_values(x, a_.data(), B, q_.data(), nullptr);
     double sum_q = 0.0;
     for (int b = 0; b < B; ++b) sum_q += q_[size_t(b)];
@@ -211,10 +225,11 @@ float Td3::actor_update(const float* x, int B) {
     critic_.action_gradient(0, dq_.data(), da_.data());
     for (int b = 0; b < B; ++b)
         for (int j = 0; j < A; ++j) da_[size_t(b) * A + j] *= config_.action_bound[size_t(j)];
-    // actor gradients and one Adam step
-    actor_params_.zero_grad();
-    actor_.backward(actor_params_.values(), actor_params_.grads(), &train_tape_, da_.data(), nullptr);
-    actor_adam_.step(&actor_params_);
+    // actor gradients (written, no zeroing) and one Adam step
+    actor_.backward(actor_params_.values(), actor_params_.grads(), &policy_tape_, da_.data(),
+                    nullptr, MlpBackwardOptions{true, 0, -1});
+    if (soft_update_target) actor_adam_.step(&actor_params_, config_.tau, &actor_target_);
+    else actor_adam_.step(&actor_params_);
     return float(-sum_q / B);
 }
 
@@ -222,12 +237,19 @@ void Td3::soft_update_actor_target() { polyak_update(actor_params_, config_.tau,
 
 Td3Stats Td3::update_with_noise(const TransitionBatch& batch, const float* target_noise) {
     const int B = batch.B;
-    target_action(batch.x2, target_noise, B, a_.data());
-    const CriticStats c = critic_.update(batch.x, batch.a, batch.r, batch.x2, batch.done, a_.data(), B);
+    assert(B > 0 && B <= config_.max_batch);
+    // the target action and the policy's forward at x (the actor does not change before its own
+    // step) are independent: two threads when the caller has them
+    run_two_tasks([&](int task) {
+        if (task == 0) target_action(batch.x2, target_noise, B, a_.data());
+        else actor_.forward(actor_params_.values(), batch.x, B, &policy_tape_);
+    });
+    // the critic target is read only by this critic step and the actor target only by
+    // target_action, so both move in their optimiser's pass
+    const CriticStats c =
+        critic_.update(batch.x, batch.a, batch.r, batch.x2, batch.done, a_.data(), B, true);
     Td3Stats s;
-    s.actor_loss = actor_update(batch.x, B);
-    soft_update_actor_target();
-    critic_.soft_update_target();
+    s.actor_loss = actor_step(batch.x, B, true);
     s.critic_loss = c.loss;
     s.mean_q1 = c.mean_q1;
     s.mean_target = c.mean_target;

@@ -15,7 +15,9 @@
 // give Q and dQ/da for an actor loss computed outside.
 //
 // Every buffer (tapes, concatenations, gradients) is sized once for max_batch rows: update,
-// act and the critic calls allocate nothing. Checkpoints (save / load under a prefix) hold the
+// act and the critic calls allocate nothing. With two OpenMP threads, update runs independent
+// pieces side by side (target action and policy forward; Q1 and Q2; each layer's weight and
+// input gradients; halves of the Adam steps; nn/two_tasks.h), with the same bits as on one. Checkpoints (save / load under a prefix) hold the
 // networks, their targets, the Adam moments and step counts: a loaded copy continues bit for
 // bit. Entries, with P the prefix:
 //   P/actor, P/actor_target                Mlp entries (nn/mlp_file.h)
@@ -81,9 +83,11 @@ public:
     TwinCritic(const Td3Config& config, Rng* rng);
 
     // one critic step: y = r + gamma (1 - done) min(Q1', Q2')(x2, a2), Huber on both critics,
-    // Adam. x, x2 (B x input_dim), a, a2 (B x action_dim), r, done (B)
+    // Adam. x, x2 (B x input_dim), a, a2 (B x action_dim), r, done (B). With
+    // soft_update_target the target moves too, in Adam's pass over the parameters (the bits of
+    // calling soft_update_target() afterwards).
     CriticStats update(const float* x, const float* a, const float* r, const float* x2,
-                       const float* done, const float* a2, int B);
+                       const float* done, const float* a2, int B, bool soft_update_target = false);
 
     // Q1 and Q2 (B) of (x (B x input_dim), a (B x action_dim)); q2 may be null (then Q2 is not
     // run). The activations stay on the tapes for action_gradient.
@@ -118,7 +122,6 @@ private:
     Adam adam_;
     MlpTape tape1_, tape2_;   // (max_batch) of Q1, Q2
     std::vector<float> xa_;   // (max_batch x (input_dim + action_dim))
-    std::vector<float> dxa_;  // (max_batch x (input_dim + action_dim))
     std::vector<float> y_;    // (max_batch) TD targets
     std::vector<float> dq1_;  // (max_batch)
     std::vector<float> dq2_;  // (max_batch)
@@ -137,7 +140,8 @@ public:
     void act(const float* x, int B, float* a);
 
     // one TD3 iteration: target action with smoothing noise drawn from rng ((B x action_dim)
-    // normals, row by row), critic step, actor step, polyak on actor and critic targets
+    // normals, row by row), critic step, actor step, polyak on actor and critic targets (each
+    // in its optimiser's pass)
     Td3Stats update(const TransitionBatch& batch, Rng* rng);
     // the same with the raw N(0, 1) draws of the target noise given, (B x action_dim)
     Td3Stats update_with_noise(const TransitionBatch& batch, const float* target_noise);
@@ -145,8 +149,10 @@ public:
     // the pieces of update:
     // a2 (B x action_dim) = clamp(pi'(x2) + clamp(policy_noise z, +-noise_clip), +-bound)
     void target_action(const float* x2, const float* z, int B, float* a2);
-    // one actor step on -mean Q1(x, pi(x)), x (B x input_dim); returns that loss
-    float actor_update(const float* x, int B);
+    // one actor step on -mean Q1(x, pi(x)), x (B x input_dim); returns that loss. With
+    // soft_update_target the actor target moves too, in Adam's pass (the bits of calling
+    // soft_update_actor_target() afterwards).
+    float actor_update(const float* x, int B, bool soft_update_target = false);
     void soft_update_actor_target();
 
     TwinCritic& critic() { return critic_; }
@@ -165,6 +171,8 @@ public:
 private:
     // a (B x action_dim) = the tape's tanh output (B x action_dim) times the bound
     void scale_by_bound(const float* t, int B, float* a) const;
+    // actor_update after its forward at x has been recorded on policy_tape_
+    float actor_step(const float* x, int B, bool soft_update_target);
 
     Td3Config config_;
     TwinCritic critic_;
@@ -172,7 +180,8 @@ private:
     Mlp actor_;
     Adam actor_adam_;
     MlpTape act_tape_;           // (max_batch) for act
-    MlpTape train_tape_;         // (max_batch) for the target action and the actor step
+    MlpTape train_tape_;         // (max_batch) for the target action
+    MlpTape policy_tape_;        // (max_batch) for the actor step
     std::vector<float> noise_;   // (max_batch x action_dim) draws of update
     std::vector<float> a_;       // (max_batch x action_dim) target or policy actions
     std::vector<float> q_;       // (max_batch) Q1 of the policy actions

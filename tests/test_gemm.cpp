@@ -2,7 +2,8 @@
 // with padded leading dimensions and accumulation. Within a family every element must come out
 // with the same bits however the product is cut: a block of rows and columns computed alone
 // (m = 1, 2, 13 or 128, any n, any offset, padded or not) equals the same block of the whole
-// product, and 1 and 2 threads agree.
+// product, and 1 and 2 threads agree. The epilogues (bias, ReLU, gate) give the bits of the
+// plain product followed by the elementwise pass.
 #include "core/gemm.h"
 #include "core/rng.h"
 #include "tests/check.h"
@@ -139,6 +140,74 @@ int check_blocks(const Form& f, int k, Rng& rng) {
     return blocks;
 }
 
+using GemmEpilogueFn = void (*)(int, int, int, const float*, int, const float*, int, float*, int,
+                                bool, const GemmEpilogue&);
+
+GemmEpilogueFn with_epilogue(const Form& f) {
+    if (f.fast == static_cast<GemmFn>(gemm_nn)) return gemm_nn;
+    if (f.fast == static_cast<GemmFn>(gemm_nt)) return gemm_nt;
+    return gemm_tn;
+}
+
+// the epilogues against the plain product of the same family followed by the elementwise
+// passes, bit for bit: row bias + ReLU, column bias, gate (written and accumulated); padding
+// columns untouched. Returns the cases checked.
+int check_epilogues(const Form& f, int m, int n, int k, Rng& rng) {
+    const int a_rows = f.a_transposed ? k : m, a_cols = f.a_transposed ? m : k;
+    const int b_rows = f.b_transposed ? n : k, b_cols = f.b_transposed ? k : n;
+    const int pad = 2, lda = a_cols + pad, ldb = b_cols + pad, ldc = n + pad, ldg = n + 1;
+    std::vector<float> A(size_t(a_rows) * lda + 1), B(size_t(b_rows) * ldb + 1), C0(size_t(m) * ldc);
+    std::vector<float> row_bias(static_cast<size_t>(m)), col_bias(static_cast<size_t>(n));
+    std::vector<float> gate(size_t(m) * ldg);
+    fill(A, rng);
+    fill(B, rng);
+    fill(C0, rng);
+    fill(row_bias, rng);
+    fill(col_bias, rng);
+    fill(gate, rng);
+    const GemmEpilogueFn fast = with_epilogue(f);
+    int cases = 0;
+    auto same = [&](const std::vector<float>& got, const std::vector<float>& want) {
+        CHECK(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)) == 0);
+        for (int i = 0; i < m; ++i)
+            for (int j = n; j < ldc; ++j) CHECK(got[size_t(i) * ldc + j] == C0[size_t(i) * ldc + j]);
+        ++cases;
+    };
+    // bias (per row, with ReLU; per column, without): C preset to the bias, accumulated into
+    for (const bool per_row : {true, false}) {
+        std::vector<float> want = C0, got = C0;
+        for (int i = 0; i < m; ++i)
+            for (int j = 0; j < n; ++j)
+                want[size_t(i) * ldc + j] = per_row ? row_bias[size_t(i)] : col_bias[size_t(j)];
+        f.fast(m, n, k, A.data(), lda, B.data(), ldb, want.data(), ldc, true);
+        if (per_row)
+            for (int i = 0; i < m; ++i)
+                for (int j = 0; j < n; ++j) {
+                    float& v = want[size_t(i) * ldc + j];
+                    v = v > 0.0f ? v : 0.0f;
+                }
+        GemmEpilogue e;
+        if (per_row) e.row_bias = row_bias.data(), e.relu = true;
+        else e.col_bias = col_bias.data();
+        fast(m, n, k, A.data(), lda, B.data(), ldb, got.data(), ldc, false, e);
+        same(got, want);
+    }
+    // gate, written and accumulated
+    for (const bool accumulate : {false, true}) {
+        std::vector<float> want = C0, got = C0;
+        f.fast(m, n, k, A.data(), lda, B.data(), ldb, want.data(), ldc, accumulate);
+        for (int i = 0; i < m; ++i)
+            for (int j = 0; j < n; ++j)
+                if (!(gate[size_t(i) * ldg + j] > 0.0f)) want[size_t(i) * ldc + j] = 0.0f;
+        GemmEpilogue e;
+        e.gate = gate.data();
+        e.ld_gate = ldg;
+        fast(m, n, k, A.data(), lda, B.data(), ldb, got.data(), ldc, accumulate, e);
+        same(got, want);
+    }
+    return cases;
+}
+
 }  // namespace
 
 int main() {
@@ -179,6 +248,16 @@ int main() {
             gemm_nt(2, 3, 0, nullptr, 1, nullptr, 1, c.data(), 3, true);
             for (float x : c) CHECK(x == 5.0f);
         }
+        // epilogues: one column (the gemv path), edges, k = 0, several k blocks
+        int epilogue_cases = 0;
+        for (const Form& f : kForms)
+            for (const int m : {1, 13, 128, 300})
+                for (const int n : {1, 17, 128, 300})
+                    for (const int k : {0, 1, 40, 700}) {
+                        if (m * n * k > 1000000 && (m + n + k) % 3 != 0) continue;
+                        epilogue_cases += check_epilogues(f, m, n, k, rng);
+                    }
+        cases += epilogue_cases;
         // the same element has the same bits however the product is cut (k = 700: three k blocks)
         int blocks = 0;
         for (const Form& f : kForms)

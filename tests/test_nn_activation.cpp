@@ -1,6 +1,7 @@
 // Activations: forward against double references over a sweep (with Mish's threshold and far
 // tails), backward against central differences of the double references, in-place calls, and
-// the exact values torch gives at the edges (ReLU'(0) = 0, Mish = x and Mish' = 1 above 20).
+// the exact values torch gives at the edges (ReLU'(0) = 0, Mish = x and Mish' = 1 above 20);
+// NaN, the sign of zero and oddness of tanh.
 #include <cmath>
 #include <limits>
 #include <string>
@@ -96,12 +97,23 @@ int main() {
         tanh_forward(z, y, 2);
         CHECK(y[0] == 0.0f && y[1] == 1.0f);
     }
-    // Mish passes NaN through
+    // Mish and tanh pass NaN through; tanh keeps the sign of zero and is odd
     {
         const float z = std::numeric_limits<float>::quiet_NaN();
         float y = 0.0f;
         mish_forward(&z, &y, 1);
         CHECK(std::isnan(y));
+        tanh_forward(&z, &y, 1);
+        CHECK(std::isnan(y));
+        const float zeros[2] = {0.0f, -0.0f};
+        float t[2];
+        tanh_forward(zeros, t, 2);
+        CHECK(t[0] == 0.0f && !std::signbit(t[0]) && t[1] == 0.0f && std::signbit(t[1]));
+        for (const float v : x) {
+            const float pm[2] = {v, -v};
+            tanh_forward(pm, t, 2);
+            CHECK(t[1] == -t[0]);
+        }
     }
     // names and which backward needs the input
     CHECK(std::string(activation_name(Activation::mish)) == "mish");

@@ -1,7 +1,16 @@
 // Adam: a two-step example computed by hand (every moment and parameter), without and with
-// weight decay, against torch.optim.Adam's formulas; and the state after the steps.
+// weight decay, against torch.optim.Adam's formulas; and the state after the steps. The fused
+// polyak form, a step taken range by range, and one and two threads against step + polyak_update,
+// bit for bit.
 #include <cmath>
+#include <cstring>
+#include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/rng.h"
 #include "nn/adam.h"
 #include "tests/check.h"
 
@@ -46,6 +55,67 @@ void run(double weight_decay, const Expected& step1, const Expected& step2) {
     }
 }
 
+bool same_bits(const std::vector<float>& a, const float* b) {
+    return std::memcmp(a.data(), b, a.size() * sizeof(float)) == 0;
+}
+
+// the fused and split forms give step's bits: step with a target equals step then
+// polyak_update; a step taken range by range (in reverse order) equals one step; and a store
+// large enough to be split over two threads gives the same bits on one and on two
+void check_fused_forms() {
+    const int n = 40000;   // above the size Adam splits over two threads
+    Rng rng(3);
+    ParamStore base, target_base;
+    base.reserve(n);
+    target_base.reserve(n);
+    for (int i = 0; i < n; ++i) {
+        base.values()[i] = rng.uniform(-1.0f, 1.0f);
+        base.grads()[i] = rng.uniform(-0.1f, 0.1f);
+        target_base.values()[i] = rng.uniform(-1.0f, 1.0f);
+    }
+    const AdamConfig cfg{1e-3, 0.9, 0.999, 1e-8, 1e-4};
+    const float tau = 0.005f;
+    // reference on one thread: step, then polyak_update, twice
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    ParamStore ref = base, ref_target = target_base;
+    Adam ref_opt(n, cfg);
+    for (int s = 0; s < 2; ++s) {
+        ref_opt.step(&ref);
+        CHECK(polyak_update(ref, tau, &ref_target));
+    }
+    const std::vector<float> want(ref.values(), ref.values() + n);
+    const std::vector<float> want_target(ref_target.values(), ref_target.values() + n);
+    for (const int threads : {1, 2}) {
+#ifdef _OPENMP
+        omp_set_num_threads(threads);
+#else
+        (void)threads;
+#endif
+        // fused
+        ParamStore p = base, t = target_base;
+        Adam opt(n, cfg);
+        for (int s = 0; s < 2; ++s) opt.step(&p, tau, &t);
+        CHECK(same_bits(want, p.values()) && same_bits(want_target, t.values()));
+        CHECK(same_bits(ref_opt.m, opt.m.data()) && same_bits(ref_opt.v, opt.v.data()));
+        // by ranges, the second range first
+        ParamStore q = base, u = target_base;
+        Adam ranged(n, cfg);
+        const int cut = 12345;
+        for (int s = 0; s < 2; ++s) {
+            ranged.begin_step();
+            ranged.update_range(&q, cut, n - cut, tau, &u);
+            ranged.update_range(&q, 0, cut, tau, &u);
+        }
+        CHECK(ranged.step_count == 2);
+        CHECK(same_bits(want, q.values()) && same_bits(want_target, u.values()));
+    }
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+}
+
 }  // namespace
 
 int main() {
@@ -76,6 +146,7 @@ int main() {
         Expected{{-0.01159999999, 0.003099999997, 0.038},
                  {8.547849997e-5, 1.80511e-4, 7.996000002e-5},
                  {0.4929524491, -0.9905429538, 1.980000001}});
+    check_fused_forms();
     std::printf("nn adam ok\n");
     return 0;
 }

@@ -2,8 +2,11 @@
 // gradient against central differences of the double forward, for ReLU, tanh and Mish networks
 // (one placed after another network in its store); a chain through two calls of one network
 // with two tapes (the diffusion case); backward without parameter gradients; accumulation;
-// a full-size 32-300-300-8 network on sampled entries; determinism.
+// a full-size 32-300-300-8 network on sampled entries; determinism; the row-major and the
+// feature-major layout against each other, bit for bit, with written gradients and input column
+// ranges.
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "core/rng.h"
@@ -68,6 +71,55 @@ void check_network(const Mlp& net, ParamStore* store, int B, int max_batch, Rng*
     for (int i = 0; i < store->size(); ++i) {
         const double twice = 2.0 * saved[size_t(i)];
         CHECK_NEAR(store->grads()[i], twice, 1e-6 * (1.0 + std::fabs(twice)) * (1 + B / 16));
+    }
+}
+
+bool same_bits(const float* a, const float* b, size_t n) {
+    return std::memcmp(a, b, n * sizeof(float)) == 0;
+}
+
+// the row-major and the feature-major layout (tapes forced to each) give the same bits: outputs,
+// input gradients (all columns, and a range), parameter gradients written and added; a written
+// gradient equals one added into zeros, and a column range equals that slice of the full one
+void check_layouts(const std::vector<int>& sizes, Activation hidden, Activation output, int B,
+                   Rng* rng) {
+    ParamStore store;
+    Mlp net(sizes, hidden, output, &store);
+    net.init_default(store.values(), rng);
+    const int in = net.in_dim(), out = net.out_dim();
+    const std::vector<float> x = random_floats(size_t(B) * in, 2.0f, rng);
+    const std::vector<float> dy = random_floats(size_t(B) * out, 1.0f, rng);
+    MlpTape rows(net, B + 3, B + 1), cols(net, B + 3, 1);
+    const float* y_rows = net.forward(store.values(), x.data(), B, &rows);
+    const float* y_cols = net.forward(store.values(), x.data(), B, &cols);
+    CHECK(!rows.columns() && cols.columns());
+    CHECK(same_bits(y_rows, y_cols, size_t(B) * out));
+
+    const size_t n = size_t(store.size());
+    std::vector<float> dx_rows(size_t(B) * in), dx_cols(size_t(B) * in);
+    // added into zeros
+    store.zero_grad();
+    net.backward(store.values(), store.grads(), &rows, dy.data(), dx_rows.data());
+    const std::vector<float> added(store.grads(), store.grads() + n);
+    store.zero_grad();
+    net.backward(store.values(), store.grads(), &cols, dy.data(), dx_cols.data());
+    CHECK(same_bits(store.grads(), added.data(), n));
+    CHECK(same_bits(dx_rows.data(), dx_cols.data(), dx_rows.size()));
+    // written over whatever was there
+    const MlpBackwardOptions overwrite{true, 0, -1};
+    for (MlpTape* tape : {&rows, &cols}) {
+        for (size_t i = 0; i < n; ++i) store.grads()[i] = 5.0f;
+        net.backward(store.values(), store.grads(), tape, dy.data(), nullptr, overwrite);
+        CHECK(same_bits(store.grads(), added.data(), n));
+    }
+    // input columns [1, in - 1) only, without parameter gradients
+    const int begin = 1, end = in - 1, width = end - begin;
+    for (MlpTape* tape : {&rows, &cols}) {
+        std::vector<float> part(size_t(B) * width);
+        net.backward(store.values(), nullptr, tape, dy.data(), part.data(),
+                     MlpBackwardOptions{false, begin, end});
+        for (int b = 0; b < B; ++b)
+            CHECK(same_bits(&part[size_t(b) * width], &dx_rows[size_t(b) * in + begin], size_t(width)));
     }
 }
 
@@ -168,6 +220,12 @@ int main() {
         const float* y3 = net.forward(store.values(), x.data(), 4, &tape);
         for (int i = 0; i < 4 * 2; ++i) CHECK(y3[i] == y1[size_t(i)]);
     }
+    // both layouts, every activation, batches that do and do not fill column panels
+    check_layouts({5, 7, 6, 3}, Activation::relu, Activation::none, 20, &rng);
+    check_layouts({4, 9, 2}, Activation::relu, Activation::tanh, 37, &rng);
+    check_layouts({5, 8, 8, 8, 3}, Activation::mish, Activation::none, 33, &rng);
+    check_layouts({3, 5, 4}, Activation::tanh, Activation::tanh, 16, &rng);
+    check_layouts({40, 300, 300, 1}, Activation::relu, Activation::none, 128, &rng);
     std::printf("nn mlp ok\n");
     return 0;
 }

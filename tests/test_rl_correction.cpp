@@ -10,7 +10,8 @@
 // - every score against a brute-force scalar loop (one controller row at a time), at full size
 //   too (state 30, 300-300 controller, c = 10), with 2-D and 3-D goals (x,y zeroed, z kept), and
 //   with chunks that split segments;
-// - relabel allocates nothing (this binary counts operator new).
+// - relabel allocates nothing (this binary counts operator new);
+// - one and two threads give the same scores, bit for bit.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,10 @@
 #include <cstring>
 #include <new>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "core/rng.h"
 #include "rl/hiro_correction.h"
@@ -308,6 +313,21 @@ void full_size_case(const std::vector<int>& goal_index, int chunk_rows) {
     correction.relabel(controller, seg.subgoal.data(), seg.next_state.data(), seg.states.data(),
                        seg.actions.data(), B, &draws, relabeled.data(), chosen.data());
     CHECK(allocation_count() == before);
+
+    // the same candidates on one and on two threads: the same scores, bit for bit
+    std::vector<double> per_threads[2];
+    for (const int threads : {1, 2}) {
+#ifdef _OPENMP
+        omp_set_num_threads(threads);
+#endif
+        correction.relabel_candidates(controller, candidates.data(), seg.states.data(),
+                                      seg.actions.data(), B, relabeled.data(), chosen.data());
+        per_threads[threads - 1].assign(correction.scores(), correction.scores() + B * K);
+    }
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    CHECK(per_threads[0] == per_threads[1]);
 }
 
 }  // namespace

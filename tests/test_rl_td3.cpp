@@ -8,7 +8,8 @@
 // (1) and (2) run with every GEMM kernel family the CPU supports;
 // (3) determinism, no allocation in update / act / the critic pieces (this binary counts
 //     operator new, tests/alloc_counter.h), a checkpoint that continues bit for bit, and a mismatched checkpoint that
-//     is refused with a message, changing nothing.
+//     is refused with a message, changing nothing;
+// (4) the same bits on one and on two OpenMP threads.
 
 
 #include <algorithm>
@@ -19,6 +20,10 @@
 #include <new>
 #include <string>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "core/gemm.h"
 #include "core/rng.h"
@@ -550,6 +555,36 @@ void determinism_and_checkpoints() {
     CHECK(same_state(restored, before));
 }
 
+// one and two OpenMP threads give the same bits, at a size where the batch runs feature-major
+// and the actor's Adam step is split over the threads
+void thread_count_case() {
+    Td3Config cfg = small_config();
+    cfg.input_dim = 12;
+    cfg.hidden = 200;
+    cfg.max_batch = 64;
+    Rng data_rng(4);
+    const RandomBatch batch(cfg, &data_rng);
+    Rng init_a(8), init_b(8), noise_a(10), noise_b(10);
+    Td3 one(cfg, &init_a), two(cfg, &init_b);
+    Td3Stats s1, s2;
+    for (int i = 0; i < 3; ++i) {
+#ifdef _OPENMP
+        omp_set_num_threads(1);
+#endif
+        s1 = one.update(batch.view(i == 2 ? 37 : 64), &noise_a);
+#ifdef _OPENMP
+        omp_set_num_threads(2);
+#endif
+        s2 = two.update(batch.view(i == 2 ? 37 : 64), &noise_b);
+    }
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    CHECK(same_state(one, two));
+    CHECK(s1.critic_loss == s2.critic_loss && s1.actor_loss == s2.actor_loss &&
+          s1.mean_q1 == s2.mean_q1 && s1.mean_target == s2.mean_target);
+}
+
 }  // namespace
 
 int main() {
@@ -564,6 +599,7 @@ int main() {
     }
     CHECK(gemm_force_kernel(default_kernel));
     determinism_and_checkpoints();
+    thread_count_case();
     std::printf("test_rl_td3: ok\n");
     return 0;
 }
