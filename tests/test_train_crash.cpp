@@ -39,6 +39,7 @@
 #include "core/rng.h"
 #include "core/tensor_file.h"
 #include "tests/check.h"
+#include "tests/run_files.h"
 
 namespace {
 
@@ -60,34 +61,12 @@ Args fresh_run(const std::string& program, const std::string& out, int64_t steps
     return a;
 }
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 bool exists(const std::string& path) {
     struct stat st;
     return stat(path.c_str(), &st) == 0;
 }
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-// the CSV without its last n_drop columns (the timing ones)
-std::string without_last_columns(const std::string& csv, int n_drop) {
-    std::istringstream in(csv);
-    std::string line, out;
-    while (std::getline(in, line)) {
-        for (int k = 0; k < n_drop; ++k) {
-            const size_t comma = line.rfind(',');
-            CHECK(comma != std::string::npos);
-            line.erase(comma);
-        }
-        out += line + "\n";
-    }
-    return out;
-}
 
 // run b's results equal run a's (timing columns aside)
 void check_same_run(const std::string& a, const std::string& b) {

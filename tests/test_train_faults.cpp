@@ -25,6 +25,7 @@
 #include "rl/numeric_fault.h"
 #include "rl/trainer.h"
 #include "tests/check.h"
+#include "tests/run_files.h"
 
 namespace {
 
@@ -42,19 +43,9 @@ TrainConfig small_config(const std::string& folder) {
     return c;
 }
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // eval.csv without the wall_seconds column
 std::string eval_rows(const std::string& folder) {
-    std::istringstream in(read_file(folder + "/eval.csv"));
-    std::string line, out;
-    while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
-    return out;
+    return without_last_columns(read_file(folder + "/eval.csv"), 1);
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tests/check.h"
+#include "tests/run_files.h"
 
 namespace {
 
@@ -30,28 +31,6 @@ const std::string kHidi = "bin/train --method hidi --env PointMaze --seed 5 --lo
 int run(const std::string& cmd) {
     const int status = std::system((cmd + " >/dev/null 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_file(const std::string& path) {
-    std::ifstream in(path);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-// the CSV without its last n_drop columns (the timing ones)
-std::string without_last_columns(const std::string& csv, int n_drop) {
-    std::istringstream in(csv);
-    std::string line, out;
-    while (std::getline(in, line)) {
-        for (int k = 0; k < n_drop; ++k) {
-            const size_t comma = line.rfind(',');
-            CHECK(comma != std::string::npos);
-            line.erase(comma);
-        }
-        out += line + "\n";
-    }
-    return out;
 }
 
 // the sum of a train.csv column over its rows
