@@ -20,13 +20,13 @@
 #include <string>
 #include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
-#include "core/parse.h"
+#include "core/clock.h"
 #include "core/files.h"
+#include "core/parse.h"
 #include "rl/train_config.h"
 
 namespace {
@@ -279,12 +279,6 @@ pid_t start_run(const SweepOptions& o, const GridEntry& e, RunState state) {
         _exit(127);
     }
     return pid;
-}
-
-double now_seconds() {
-    timeval tv;
-    gettimeofday(&tv, nullptr);
-    return double(tv.tv_sec) + 1e-6 * double(tv.tv_usec);
 }
 
 void write_sweep_record(const GridEntry& e, int64_t steps, const rusage& usage, double wall) {

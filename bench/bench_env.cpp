@@ -4,20 +4,16 @@
 // calls with random controls): median_us minus physics_us is what the wrapper adds.
 #include "bench/bench.h"
 
+#include "core/clock.h"
 #include "core/rng.h"
 #include "env/task.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <vector>
 
 namespace {
-
-double seconds_now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // median microseconds of the bare physics of one env step, over about budget seconds
 double bare_physics_us(Task& task, double budget) {
@@ -27,16 +23,16 @@ double bare_physics_us(Task& task, double budget) {
     Rng rng(2);
     std::vector<double> us;
     task.reset(1, false);
-    const double end = seconds_now() + budget;
-    for (int step = 0; us.size() < 50 || seconds_now() < end; ++step) {
+    const double end = now_seconds() + budget;
+    for (int step = 0; us.size() < 50 || now_seconds() < end; ++step) {
         if (step == info.episode_length) {
             task.reset(uint64_t(us.size()), false);
             step = 0;
         }
         for (int k = 0; k < m->nu; ++k) d->ctrl[k] = rng.uniform(info.action_low[k], info.action_high[k]);
-        const double t0 = seconds_now();
+        const double t0 = now_seconds();
         for (int s = 0; s < info.physics_steps; ++s) mj_step(m, d);
-        us.push_back((seconds_now() - t0) * 1e6);
+        us.push_back((now_seconds() - t0) * 1e6);
     }
     std::sort(us.begin(), us.end());
     return us[us.size() / 2];

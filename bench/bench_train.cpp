@@ -5,7 +5,6 @@
 // updates (the GP refits every 1000 steps fall in every other episode). steps_per_s is over every
 // episode after the warm-up, so refits count at their rate. The _t2 variants run 2 OpenMP threads
 // whatever --threads says.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <string>
 
 #include "bench/bench.h"
+#include "core/clock.h"
 #include "rl/trainer.h"
 
 #ifdef _OPENMP
@@ -20,10 +20,6 @@
 #endif
 
 namespace {
-
-double now_seconds() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 struct TrainBench {
     std::string folder;

@@ -2,10 +2,10 @@
 //   bin/bench [--threads N] [--min-seconds S] [--list] [NAME ...]
 // NAME may be an exact benchmark name or a prefix ending in '*' (e.g. 'gemm_*').
 #include "bench/bench.h"
+#include "core/clock.h"
 #include "core/float_env.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,11 +17,6 @@
 #endif
 
 namespace {
-
-double now_seconds() {
-    using clock = std::chrono::steady_clock;
-    return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
-}
 
 bool selected(const std::string& name, const std::vector<std::string>& patterns) {
     if (patterns.empty()) return true;

@@ -1,14 +1,11 @@
 #include "rl/progress_bar.h"
 
-#include <chrono>
 #include <cstdio>
 #include <unistd.h>
 
-namespace {
+#include "core/clock.h"
 
-double now_seconds() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+namespace {
 
 std::string format_duration(double seconds) {
     if (!(seconds >= 0) || seconds > 1e8) return "--";

@@ -1,7 +1,6 @@
 #include "rl/trainer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cmath>
 #include <cerrno>
@@ -11,6 +10,7 @@
 #include <unistd.h>
 #include <utility>
 
+#include "core/clock.h"
 #include "core/float_env.h"
 #include "core/tensor_file.h"
 #include "rl/hidi_manager.h"
@@ -34,10 +34,6 @@ constexpr CsvSpec kCsv[Trainer::kCsvCount] = {
     {"timing.csv", "step,high_decisions,high_decision_seconds"},
     {"eval_trace.csv", "eval_step,t,achieved_x,achieved_y,subgoal_x,subgoal_y"},
 };
-
-double now_seconds() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 double norm_diff(const float* a, const float* b, int n) {
     double s = 0;
