@@ -39,6 +39,17 @@ double grad_norm(const ParamStore& store) {
     return std::sqrt(sum);
 }
 
+double grad_distance(const ParamStore& store, const float* reference) {
+    const float* g = store.grads();
+    const int n = store.size();
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double d = double(g[i]) - double(reference[i]);
+        sum += d * d;
+    }
+    return std::sqrt(sum);
+}
+
 double clip_grad_norm(ParamStore* store, float max_norm) {
     const double norm = grad_norm(*store);
     const double factor = double(max_norm) / (norm + 1e-6);

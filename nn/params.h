@@ -43,6 +43,10 @@ bool polyak_update(const ParamStore& source, float tau, ParamStore* target);
 // L2 norm of all gradients, accumulated in double
 double grad_norm(const ParamStore& store);
 
+// L2 norm of (gradients - reference), reference (size) in the gradients' layout, in double:
+// the size of what was added to the gradients since reference was copied from them
+double grad_distance(const ParamStore& store, const float* reference);
+
 // torch.nn.utils.clip_grad_norm_ over the whole store: with norm = grad_norm(store), the
 // gradients are scaled by max_norm / (norm + 1e-6) when that factor is below 1. Returns norm
 // (before clipping).

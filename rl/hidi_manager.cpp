@@ -123,6 +123,7 @@ HidiManager::HidiManager(const HrlShape& shape, const TrainConfig& config, const
         draw_steps_.resize(size_t(B));
         draw_eps_.resize(size_t(B) * G);
         draw_chain_.resize(size_t(chain_.noise_size(B)));
+        dm_grads_.resize(size_t(actor_.size()));
     } else {
         policy_ = Mlp({in, td3.hidden, td3.hidden, G}, Activation::relu, Activation::tanh, &actor_);
         policy_.init_default(actor_.values(), rng);
@@ -229,6 +230,8 @@ HidiActorLoss HidiManager::actor_loss(const float* x, const float* subgoal, int 
         for (int b = 0; b < B; ++b)
             for (int d = 0; d < G; ++d) x0_[size_t(b) * G + d] = subgoal[size_t(b) * G + d] / bound[d];
         loss.dm = dm_.loss_with_noise(actor_.values(), actor_.grads(), x0_.data(), x, draws.steps, draws.eps, B);
+        std::copy(actor_.grads(), actor_.grads() + actor_.size(), dm_grads_.begin());
+        loss.dm_grad_norm = grad_norm(actor_);
         // g0 through the whole chain
         chain_.sample_with_noise(actor_.values(), x, B, draws.chain, sample_.data());
         unit = sample_.data();
@@ -266,10 +269,13 @@ HidiActorLoss HidiManager::actor_loss(const float* x, const float* subgoal, int 
     // back through g0 = unit * bound, then the chain or the actor
     for (int b = 0; b < B; ++b)
         for (int d = 0; d < G; ++d) d_g0_[size_t(b) * G + d] *= bound[d];
-    if (variant_.diffusion)
+    if (variant_.diffusion) {
         chain_.backward(actor_.values(), actor_.grads(), d_g0_.data());
-    else
+        loss.policy_grad_norm = grad_distance(actor_, dm_grads_.data());
+    } else {
         policy_.backward(actor_.values(), actor_.grads(), &train_tape_, d_g0_.data(), nullptr);
+        loss.policy_grad_norm = grad_norm(actor_);
+    }
     return loss;
 }
 
@@ -352,6 +358,11 @@ HighStats HidiManager::train(const HighReplayBuffer& buffer, const Td3& controll
         if (gp_) add_gp_pairs(x, subgoals, B);
         stats.critic_loss += c.loss;
         stats.actor_loss += a.total;
+        stats.actor_dm += a.dm;
+        stats.actor_gp += a.gp;
+        stats.actor_dpg += a.dpg;
+        stats.dm_grad_norm += a.dm_grad_norm;
+        stats.policy_grad_norm += a.policy_grad_norm;
         stats.mean_q += c.mean_q1;
         ++stats.iterations;
     }

@@ -106,6 +106,10 @@ struct HidiActorLoss {
     double dpg = 0;        // -mean Qa / mean |Qb| (hiro-gp: -mean Q1)
     double gp = 0;         // L_gp, 0 until the GP has been fitted
     bool used_gp = false;  // whether L_gp was part of the loss
+    // L2 norms of the actor gradient's two parts, before the clip: that of L_dm (0 for hiro-gp)
+    // and that of eta L_dpg + psi L_gp through the chain (hiro-gp: L_dpg + psi L_gp)
+    double dm_grad_norm = 0;
+    double policy_grad_norm = 0;
 };
 
 // L_gp = (1/B) sum_b sum_d (g0_bd - mean_bd)^2 / (2 var_b), the Gaussian negative log
@@ -218,6 +222,7 @@ private:
     std::vector<float> g0_;            // (B x G) the actor's subgoals in the loss
     std::vector<float> d_g0_;          // (B x G) dL/dg0, then dL/d(sample or tanh output)
     std::vector<float> q1_, q2_, dq_;  // (B)
+    std::vector<float> dm_grads_;      // (actor size) the gradient of L_dm alone (diffusion)
     std::vector<double> x_double_;     // (B x in) GP queries
     std::vector<double> gp_mean_;      // (B x G)
     std::vector<double> gp_var_;       // (B)

@@ -16,10 +16,23 @@ struct HighStats {
     double critic_loss = 0;
     double actor_loss = 0;
     double mean_q = 0;
+    // the actor loss's terms and its gradient's parts (rl/hidi_manager.h HidiActorLoss); hiro:
+    // actor_dpg = actor_loss = -mean Q1, the rest 0
+    double actor_dm = 0, actor_gp = 0, actor_dpg = 0;
+    double dm_grad_norm = 0, policy_grad_norm = 0;
     int iterations = 0;
     int relabeled_changed = 0;   // relabeled subgoals that differ from the stored one
     int gp_fits = 0;             // GP prior fits that succeeded (after_env_step)
     int gp_fit_failures = 0;     // and those that failed (the previous posterior stays)
+
+    HighStats& operator+=(const HighStats& o) {
+        critic_loss += o.critic_loss, actor_loss += o.actor_loss, mean_q += o.mean_q;
+        actor_dm += o.actor_dm, actor_gp += o.actor_gp, actor_dpg += o.actor_dpg;
+        dm_grad_norm += o.dm_grad_norm, policy_grad_norm += o.policy_grad_norm;
+        iterations += o.iterations, relabeled_changed += o.relabeled_changed;
+        gp_fits += o.gp_fits, gp_fit_failures += o.gp_fit_failures;
+        return *this;
+    }
 };
 
 class HighLevel {

@@ -30,6 +30,7 @@ HighStats HiroManager::train(const HighReplayBuffer& buffer, const Td3& controll
             {batch_.x(), batch_.subgoals(), t.reward.data(), batch_.x2(), t.done.data(), batch_.size()}, rng);
         stats.critic_loss += s.critic_loss;
         stats.actor_loss += s.actor_loss;
+        stats.actor_dpg += s.actor_loss;
         stats.mean_q += s.mean_q1;
         ++stats.iterations;
     }

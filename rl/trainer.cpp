@@ -19,7 +19,7 @@
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 3;
+constexpr int64_t kCheckpointFormat = 4;   // 4: the actor loss's terms in trainer/sums
 
 // the CSV files of a run folder, in the order of the Trainer's csv_ array
 struct CsvSpec {
@@ -30,7 +30,8 @@ constexpr CsvSpec kCsv[Trainer::kCsvCount] = {
     {"eval.csv", "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds"},
     {"train.csv",
      "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
-     "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,steps_per_s,wall_seconds"},
+     "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,high_dm_loss,high_gp_loss,"
+     "high_dpg_loss,high_dm_grad_norm,high_policy_grad_norm,steps_per_s,wall_seconds"},
     {"timing.csv", "step,high_decisions,high_decision_seconds"},
     {"eval_trace.csv", "eval_step,t,achieved_x,achieved_y,subgoal_x,subgoal_y"},
 };
@@ -136,7 +137,8 @@ void Trainer::resume(const std::string& folder) {
     if (!all_finite(f.entries(), &error)) fail("entry " + error);
     int64_t format = 0;
     if (!f.read_i64("meta/format", &format, {1}, &error)) fail(error);
-    if (format != kCheckpointFormat) fail("checkpoint format " + std::to_string(format) + " is not supported");
+    if (format != kCheckpointFormat) fail("checkpoint format " + std::to_string(format) + " is not supported (this build reads format " +
+             std::to_string(kCheckpointFormat) + "; resume it with the bin/train that wrote it)");
     const TensorEntry* cfg = f.find("meta/config");
     if (!cfg) fail("no meta/config entry");
     TrainConfig saved;
@@ -161,12 +163,14 @@ void Trainer::resume(const std::string& folder) {
     high_sum_.iterations = int(counters[9]);
     high_sum_.gp_fits = int(counters[10]), high_sum_.gp_fit_failures = int(counters[11]);
     high_decisions_ = counters[12];
-    double sums[9];
-    if (!f.read_f64("trainer/sums", sums, {9}, &error)) fail(error);
+    double sums[14];
+    if (!f.read_f64("trainer/sums", sums, {14}, &error)) fail(error);
     wall_before_ = sums[0], log_start_wall_ = sums[1];
     low_sum_.critic_loss = sums[2], low_sum_.actor_loss = sums[3], low_sum_.mean_q = sums[4];
     high_sum_.critic_loss = sums[5], high_sum_.actor_loss = sums[6], high_sum_.mean_q = sums[7];
     high_decision_seconds_ = sums[8];
+    high_sum_.actor_dm = sums[9], high_sum_.actor_gp = sums[10], high_sum_.actor_dpg = sums[11];
+    high_sum_.dm_grad_norm = sums[12], high_sum_.policy_grad_norm = sums[13];
     RngState st;
     if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
     if (!rng_state_valid(st)) fail("trainer/rng is not a valid random stream state");
@@ -207,10 +211,12 @@ void Trainer::save_checkpoint() {
                                   high_sum_.gp_fit_failures,
                                   high_decisions_};
     w.add_i64("trainer/counters", counters, {13});
-    const double sums[9] = {wall_seconds(),       log_start_wall_,      low_sum_.critic_loss,
-                            low_sum_.actor_loss,  low_sum_.mean_q,      high_sum_.critic_loss,
-                            high_sum_.actor_loss, high_sum_.mean_q,     high_decision_seconds_};
-    w.add_f64("trainer/sums", sums, {9});
+    const double sums[14] = {wall_seconds(),          log_start_wall_,        low_sum_.critic_loss,
+                             low_sum_.actor_loss,     low_sum_.mean_q,        high_sum_.critic_loss,
+                             high_sum_.actor_loss,    high_sum_.mean_q,       high_decision_seconds_,
+                             high_sum_.actor_dm,      high_sum_.actor_gp,     high_sum_.actor_dpg,
+                             high_sum_.dm_grad_norm,  high_sum_.policy_grad_norm};
+    w.add_f64("trainer/sums", sums, {14});
     const RngState st = rng_.state();
     w.add_bytes("trainer/rng", &st, sizeof st);
     int64_t csv_bytes[kCsvCount];
@@ -324,9 +330,7 @@ void Trainer::train_at_episode_end(int episode_steps) {
     check_finite("the manager's", hi.critic_loss, hi.actor_loss, hi.mean_q);
     low_sum_.critic_loss += lo.critic_loss, low_sum_.actor_loss += lo.actor_loss, low_sum_.mean_q += lo.mean_q;
     low_sum_.iterations += lo.iterations;
-    high_sum_.critic_loss += hi.critic_loss, high_sum_.actor_loss += hi.actor_loss, high_sum_.mean_q += hi.mean_q;
-    high_sum_.iterations += hi.iterations;
-    high_sum_.relabeled_changed += hi.relabeled_changed;
+    high_sum_ += hi;
 }
 
 void Trainer::numeric_fault(const std::string& what) const {
@@ -347,11 +351,12 @@ void Trainer::write_train_row() {
     const double wall = wall_seconds();
     const double lo_n = std::max(1, low_sum_.iterations), hi_n = std::max(1, high_sum_.iterations);
     const double rate = wall > log_start_wall_ ? double(total_steps_ - log_start_step_) / (wall - log_start_wall_) : 0;
-    std::fprintf(csv_[kTrainCsv], "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.1f,%.1f\n", (long long)total_steps_,
-                 (long long)episodes_, low_sum_.critic_loss / lo_n, low_sum_.actor_loss / lo_n,
-                 low_sum_.mean_q / lo_n, high_sum_.critic_loss / hi_n, high_sum_.actor_loss / hi_n,
-                 high_sum_.mean_q / hi_n, high_sum_.relabeled_changed, high_sum_.gp_fits,
-                 high_sum_.gp_fit_failures, rate, wall);
+    const HighStats& h = high_sum_;
+    std::fprintf(csv_[kTrainCsv], "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.1f\n",
+                 (long long)total_steps_, (long long)episodes_, low_sum_.critic_loss / lo_n,
+                 low_sum_.actor_loss / lo_n, low_sum_.mean_q / lo_n, h.critic_loss / hi_n, h.actor_loss / hi_n,
+                 h.mean_q / hi_n, h.relabeled_changed, h.gp_fits, h.gp_fit_failures, h.actor_dm / hi_n,
+                 h.actor_gp / hi_n, h.actor_dpg / hi_n, h.dm_grad_norm / hi_n, h.policy_grad_norm / hi_n, rate, wall);
     std::fflush(csv_[kTrainCsv]);
     low_sum_ = LowStats();
     high_sum_ = HighStats();

@@ -65,6 +65,10 @@ int main() {
         s.grads()[0] = 3.0f;
         s.grads()[1] = 4.0f;
         CHECK_NEAR(grad_norm(s), 5.0, 1e-12);
+        // grad_distance: {3, 4, 0} - {3, 1, -4} = {0, 3, 4}
+        const float reference[3] = {3.0f, 1.0f, -4.0f};
+        CHECK_NEAR(grad_distance(s, reference), 5.0, 1e-12);
+        CHECK(grad_distance(s, s.grads()) == 0.0);
         // max_norm 10: factor 10 / (5 + 1e-6) > 1, unchanged
         CHECK_NEAR(clip_grad_norm(&s, 10.0f), 5.0, 1e-12);
         CHECK(s.grads()[0] == 3.0f && s.grads()[1] == 4.0f);

@@ -182,6 +182,44 @@ std::vector<int> sampled_indices(const std::vector<const Mlp*>& nets, Rng* rng) 
     return out;
 }
 
+// the gradient's two parts that actor_loss reports: L_dm's alone is the whole gradient of a
+// manager with the same actor and eta = psi = 0; the rest is what eta and psi added to it
+void check_gradient_parts(const HidiManager& m, const TrainConfig& config, const float* x, const float* sub,
+                          int B, const HidiActorDraws& draws, const HidiActorLoss& got,
+                          const std::vector<float>& grads) {
+    double total = 0.0;
+    for (float g : grads) total += double(g) * g;
+    total = std::sqrt(total);
+    if (!m.variant().diffusion) {
+        CHECK(got.dm_grad_norm == 0.0);
+        CHECK_NEAR(got.policy_grad_norm, total, 1e-9 * total);
+        return;
+    }
+    TrainConfig dm_only = config;
+    dm_only.hidi.eta = 0.0;
+    dm_only.hidi.psi = 0.0;
+    Rng rng(3);
+    Td3 controller = small_controller(&rng);
+    HidiManager m0(small_shape(), dm_only, controller, &rng);
+    const ParamStore& actor = m.actor_params();
+    std::copy(actor.values(), actor.values() + actor.size(), m0.actor_params().values());
+    const HidiActorLoss l0 = m0.actor_loss(x, sub, B, draws);
+    const float* dm = m0.actor_params().grads();
+    double dm_norm = 0.0, rest = 0.0;
+    for (int i = 0; i < actor.size(); ++i) {
+        dm_norm += double(dm[i]) * dm[i];
+        rest += (double(grads[size_t(i)]) - dm[i]) * (double(grads[size_t(i)]) - dm[i]);
+    }
+    dm_norm = std::sqrt(dm_norm), rest = std::sqrt(rest);
+    std::printf("  gradient parts: |L_dm| %.4f, |eta L_dpg + psi L_gp| %.4f, whole %.4f\n", got.dm_grad_norm,
+                got.policy_grad_norm, total);
+    CHECK(l0.dm == got.dm && l0.policy_grad_norm == 0.0);
+    CHECK_NEAR(got.dm_grad_norm, dm_norm, 1e-9 * dm_norm);
+    CHECK_NEAR(l0.dm_grad_norm, dm_norm, 1e-9 * dm_norm);
+    CHECK(rest > 0.0);
+    CHECK_NEAR(got.policy_grad_norm, rest, 1e-6 * rest);
+}
+
 void actor_loss_gradients(bool diffusion) {
     Rng rng(11);
     const HrlShape shape = small_shape();
@@ -274,6 +312,7 @@ void actor_loss_gradients(bool diffusion) {
         }
         CHECK(nonzero > int(indices.size()) / 2);
         std::printf("  %zu parameters by central differences: worst relative error %.2e\n", indices.size(), worst);
+        check_gradient_parts(m, config, x.data(), sub.data(), B, draws, got, grads);
     }
 }
 
