@@ -352,9 +352,10 @@ HighStats HidiManager::train(const HighReplayBuffer& buffer, const Td3& controll
         const float* subgoals = batch_.subgoals();
         const HighBatch& t = batch_.transitions();
         target_subgoals(x2, B, rng);
-        const CriticStats c = critic_.update(x, subgoals, t.reward.data(), x2, t.done.data(), target_g_.data(), B);
+        // the critic's target moves in its Adam pass: the actor step reads only the online critic
+        const CriticStats c =
+            critic_.update(x, subgoals, t.reward.data(), x2, t.done.data(), target_g_.data(), B, true);
         const HidiActorLoss a = actor_update(x, subgoals, B, rng);
-        critic_.soft_update_target();
         if (gp_) add_gp_pairs(x, subgoals, B);
         stats.critic_loss += c.loss;
         stats.actor_loss += a.total;

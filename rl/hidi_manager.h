@@ -25,7 +25,7 @@
 //      GP's predictive mean and variance for the batch, once the GP has been fitted; gradient
 //      norm clip, Adam; then the EMA step when the update count u (from 1) is >= ema_start and
 //      a multiple of ema_every;
-//   4. polyak on the critic's target;
+//   4. polyak on the critic's target (in step 2's Adam pass: the same bits as after step 3);
 //   5. the batch's (input, relabeled subgoal) pairs go into the GP's data ring (the most
 //      recent gp_data pairs), which the GP fits on every gp_refit_every env steps once it holds
 //      gp_inducing pairs. A failed fit keeps the previous posterior and is counted.
