@@ -29,6 +29,11 @@
 //       // dx_t = W^T dz_t where h_t > 0, else 0
 #pragma once
 
+// the largest k block: a product with k <= this sums each element in one chain from zero (so a
+// dedicated kernel elsewhere can reproduce its bits); a longer k runs in equal blocks of at most
+// this many terms, the blocks added in order
+constexpr int kGemmKBlockMax = 320;
+
 // a bias (accumulate must then be false), then a ReLU or a gate; null / false: not applied
 struct GemmEpilogue {
     const float* row_bias = nullptr;   // (m) C(i, j) = row_bias[i] + product

@@ -48,7 +48,7 @@ struct TileEpilogue {
     int ld_gate;
 };
 
-constexpr int kKcMax = 320;   // a (kc x 32) float panel of B stays in a 48 KiB L1
+constexpr int kKcMax = kGemmKBlockMax;   // a (kc x 32) float panel of B stays in a 48 KiB L1
 
 enum class ALayout { rows, columns };
 

@@ -12,9 +12,9 @@
 
 namespace {
 
-// the batch-1 kernel's limit: gemm sums up to this many terms (kKcMax of core/gemm_blocked.h)
-// as one chain from zero, more in several blocks, which that kernel does not reproduce
-constexpr int kOneBlockMaxIn = 320;
+// the batch-1 kernel's limit: gemm sums up to this many terms as one chain from zero, more in
+// several blocks, which that kernel does not reproduce
+constexpr int kOneBlockMaxIn = kGemmKBlockMax;
 
 // dst (cols x ldd) = transpose of src (rows x lds) restricted to rows x cols, plain loops
 void transpose_scalar(const float* src, int lds, int rows, int cols, float* dst, int ldd) {

@@ -52,8 +52,9 @@ void transpose_matches_loops() {
 
 // packed_linear_forward equals linear_forward bit for bit under the active gemm family
 void linear_matches(const char* family, Rng* rng) {
-    const int shapes[][2] = {{50, 256}, {256, 256}, {256, 2}, {16, 32}, {32, 16},
-                             {19, 37}, {320, 300}, {400, 24}, {1, 1}};
+    // in = kGemmKBlockMax: the batch-1 kernel's largest; past it, gemm's blocks
+    const int shapes[][2] = {{50, 256}, {256, 256}, {256, 2}, {16, 32}, {32, 16}, {19, 37},
+                             {kGemmKBlockMax, 300}, {kGemmKBlockMax + 80, 24}, {1, 1}};
     for (const auto& s : shapes) {
         const int in = s[0], out = s[1];
         const std::vector<float> W = random_vector(size_t(out) * in, 0.2f, rng);
