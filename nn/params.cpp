@@ -31,23 +31,33 @@ bool polyak_update(const ParamStore& source, float tau, ParamStore* target) {
     return true;
 }
 
+namespace {
+
+// sum over i < n of (a[i] - b[i])^2 (b null: of a[i]^2) in double, element i into partial sum
+// i % 8 in increasing i, the eight added in a fixed tree at the end: eight independent chains
+// instead of one long one, the same bits on every machine
+template <bool kDifference>
+double sum_squares(const float* a, const float* b, int n) {
+    const auto term = [&](int i) {
+        const double d = kDifference ? double(a[i]) - double(b[i]) : double(a[i]);
+        return d * d;
+    };
+    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int j = 0; j < 8; ++j) s[j] += term(i + j);
+    for (int j = 0; i < n; ++i, ++j) s[j] += term(i);
+    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
+}  // namespace
+
 double grad_norm(const ParamStore& store) {
-    const float* g = store.grads();
-    const int n = store.size();
-    double sum = 0.0;
-    for (int i = 0; i < n; ++i) sum += double(g[i]) * double(g[i]);
-    return std::sqrt(sum);
+    return std::sqrt(sum_squares<false>(store.grads(), nullptr, store.size()));
 }
 
 double grad_distance(const ParamStore& store, const float* reference) {
-    const float* g = store.grads();
-    const int n = store.size();
-    double sum = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const double d = double(g[i]) - double(reference[i]);
-        sum += d * d;
-    }
-    return std::sqrt(sum);
+    return std::sqrt(sum_squares<true>(store.grads(), reference, store.size()));
 }
 
 double clip_grad_norm(ParamStore* store, float max_norm) {

@@ -40,7 +40,7 @@ bool copy_values(const ParamStore& source, ParamStore* target);
 // tau = 1 - d); false, changing nothing, if sizes differ
 bool polyak_update(const ParamStore& source, float tau, ParamStore* target);
 
-// L2 norm of all gradients, accumulated in double
+// L2 norm of all gradients, accumulated in double (in eight interleaved partial sums)
 double grad_norm(const ParamStore& store);
 
 // L2 norm of (gradients - reference), reference (size) in the gradients' layout, in double:
