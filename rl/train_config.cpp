@@ -185,6 +185,8 @@ const std::vector<Option>& options() {
                          "manager reward = this x sum of env rewards over c steps"));
         t.push_back(real("intrinsic-scale", 0, 1e6, [](auto& c) -> auto& { return c.intrinsic_scale; },
                          "scale of the controller's intrinsic reward"));
+        t.push_back(flag("inner-dones", [](auto& c) -> auto& { return c.inner_dones; },
+                         "controller transitions end (done) at every subgoal period, not only at episode ends"));
         t.push_back(flag("correction", [](auto& c) -> auto& { return c.correction; },
                          "HIRO off-policy correction of stored subgoals"));
         t.push_back(integer<int>("correction-draws", 0, 1000, [](auto& c) -> auto& { return c.correction_draws; },

@@ -70,6 +70,7 @@ struct TrainConfig {
     int correction_draws = 10;          // Gaussian candidates of the off-policy correction
     double correction_sigma = 0.5;      // their sigma, as a fraction of the subgoal bound
     bool correction = true;             // HIRO off-policy relabeling (relative subgoals only)
+    bool inner_dones = true;            // controller transitions end at every subgoal period
     int64_t low_iterations = 0;         // controller updates per episode end; 0: episode steps
     int64_t high_iterations = 0;        // manager updates; 0: ceil(episode steps / 10)
     HidiConfig hidi;                    // the diffusion high level (methods hidi*, hiro-gp)

@@ -289,7 +289,7 @@ void Trainer::run_episode() {
         copy_zeroed(obs_.data(), S, shape_.zeroed_index, low_in_.data());
         copy_zeroed(obs2_.data(), S, shape_.zeroed_index, low_in2_.data());
         low_buffer_->add(low_in_.data(), subgoal_.data(), action_.data(), intrinsic, low_in2_.data(),
-                         next_subgoal_.data(), segment_end);
+                         next_subgoal_.data(), config_.inner_dones ? segment_end : done);
         std::swap(obs_, obs2_);
         std::swap(ag_, ag2_);
         std::swap(subgoal_, next_subgoal_);
