@@ -117,6 +117,9 @@ private:
     HighStats high_sum_;
     int64_t log_start_step_ = 0;
     double log_start_wall_ = 0;
+    // over the training steps since the last row: action components within 1% of their bound,
+    // and the sum of ||ag' - ag|| (how far the low level moves the achieved goal per step)
+    double saturated_actions_ = 0, step_distance_ = 0;
 
     TrainProgress progress_;
     double t_start_ = 0;

@@ -1,0 +1,115 @@
+// What a training episode stores for the controller, read back from the checkpoint written at
+// its end (one PointMaze episode: 500 steps, c = 10, small networks):
+//   - where a transition ends (its done flag): with --inner-dones 1 (the default) at every
+//     subgoal period c and at the episode's end, with 0 only at the episode's end, the reference
+//     code's default;
+//   - train.csv's acting columns, recomputed from the replay: low_saturated (action components
+//     within 1% of their bound) and low_step_distance (mean ||ag' - ag|| = ||g - g'||, the
+//     carried subgoal's change).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "core/tensor_file.h"
+#include "rl/trainer.h"
+#include "tests/check.h"
+#include "tests/run_files.h"
+
+namespace {
+
+// one f32 entry of a checkpoint (rows x width)
+std::vector<float> entry(const TensorFile& f, const std::string& name, size_t* width) {
+    std::string error;
+    const TensorEntry* e = f.find(name);
+    CHECK(e && e->dtype == DType::f32 && e->shape.size() == 2);
+    std::vector<float> v(size_t(e->shape[0] * e->shape[1]));
+    CHECK(f.read_f32(name, v.data(), e->shape, &error));
+    *width = size_t(e->shape[1]);
+    return v;
+}
+
+// train.csv's row 1 value in the named column
+double train_csv_value(const std::string& folder, const std::string& column) {
+    std::istringstream in(read_file(folder + "/train.csv"));
+    std::string header, row;
+    CHECK(std::getline(in, header) && std::getline(in, row));
+    std::istringstream h(header), r(row);
+    std::string name, value;
+    while (std::getline(h, name, ',') && std::getline(r, value, ','))
+        if (name == column) return std::stod(value);
+    CHECK(false);
+    return 0;
+}
+
+// the acting columns against the replay of the episode's 500 transitions
+void check_acting_columns(const TensorFile& f, const std::string& folder, const std::vector<float>& bound) {
+    size_t A = 0, w = 0, w2 = 0;
+    const std::vector<float> a = entry(f, "replay/low/a", &A);
+    const std::vector<float> x = entry(f, "replay/low/x", &w);
+    const std::vector<float> x2 = entry(f, "replay/low/x2", &w2);
+    CHECK(w == w2 && w >= 2 && bound.size() == A);
+    double saturated = 0, distance = 0;
+    for (size_t i = 0; i < 500; ++i) {
+        for (size_t j = 0; j < A; ++j) saturated += std::fabs(a[i * A + j]) >= 0.99f * bound[j];
+        const double dx = double(x[i * w + w - 2]) - x2[i * w + w - 2], dy = double(x[i * w + w - 1]) - x2[i * w + w - 1];
+        distance += std::sqrt(dx * dx + dy * dy);
+    }
+    saturated /= 500.0 * double(A);
+    distance /= 500.0;
+    const double csv_saturated = train_csv_value(folder, "low_saturated");
+    const double csv_distance = train_csv_value(folder, "low_step_distance");
+    std::printf("saturated %.4f (train.csv %.4f), step distance %.5f (train.csv %.5f)\n", saturated, csv_saturated,
+                distance, csv_distance);
+    CHECK(saturated > 0.0 && std::fabs(csv_saturated - saturated) < 1e-5);
+    CHECK(distance > 0.0 && std::fabs(csv_distance - distance) < 1e-4 * distance);
+}
+
+// the done flags of the first episode's 500 controller transitions
+std::vector<float> first_episode_dones(bool inner_dones, const std::string& folder) {
+    TrainConfig c;
+    std::string error;
+    const char* options[][2] = {{"env", "PointMaze"},   {"method", "hiro"},        {"seed", "3"},
+                                {"low-hidden", "16"},   {"high-hidden", "16"},     {"checkpoint-every", "500"},
+                                {"log-every", "500"},   {"inner-dones", inner_dones ? "1" : "0"}};
+    for (const auto& kv : options) CHECK(set_train_option(c, kv[0], kv[1], &error));
+    c.eval_every = c.steps = int64_t(1) << 40;
+    c.out = folder;
+    CHECK(std::filesystem::create_directory(folder));
+    Trainer t(c);
+    t.start(folder);
+    t.run_episode();
+    CHECK(t.steps_done() == 500);
+    TensorFile f;
+    CHECK(f.load(folder + "/checkpoint.bin", &error));
+    const TensorEntry* done = f.find("replay/low/done");
+    CHECK(done && done->dtype == DType::f32 && done->shape.size() == 2 && done->shape[0] >= 500);
+    std::vector<float> flags(size_t(done->shape[0]));
+    CHECK(f.read_f32("replay/low/done", flags.data(), done->shape, &error));
+    flags.resize(500);
+    check_acting_columns(f, folder, t.shape().action_bound);
+    return flags;
+}
+
+}  // namespace
+
+int main() {
+    char pattern[] = "/tmp/test_train_controller_data_XXXXXX";
+    const std::string root = mkdtemp(pattern);
+    const std::vector<float> inner = first_episode_dones(true, root + "/inner");
+    const std::vector<float> episode = first_episode_dones(false, root + "/episode");
+    int inner_count = 0, episode_count = 0;
+    for (int i = 0; i < 500; ++i) {
+        CHECK(inner[size_t(i)] == ((i + 1) % 10 == 0 ? 1.0f : 0.0f));
+        CHECK(episode[size_t(i)] == (i == 499 ? 1.0f : 0.0f));
+        inner_count += inner[size_t(i)] == 1.0f;
+        episode_count += episode[size_t(i)] == 1.0f;
+    }
+    std::printf("done flags in one episode: %d with inner dones, %d without\n", inner_count, episode_count);
+    std::filesystem::remove_all(root);
+    std::printf("train controller data ok\n");
+    return 0;
+}
