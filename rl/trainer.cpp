@@ -138,7 +138,8 @@ void Trainer::resume(const std::string& folder) {
     if (!all_finite(f.entries(), &error)) fail("entry " + error);
     int64_t format = 0;
     if (!f.read_i64("meta/format", &format, {1}, &error)) fail(error);
-    if (format != kCheckpointFormat) fail("checkpoint format " + std::to_string(format) + " is not supported (this build reads format " +
+    if (format != kCheckpointFormat)
+        fail("checkpoint format " + std::to_string(format) + " is not supported (this build reads format " +
              std::to_string(kCheckpointFormat) + "; resume it with the bin/train that wrote it)");
     const TensorEntry* cfg = f.find("meta/config");
     if (!cfg) fail("no meta/config entry");

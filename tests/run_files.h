@@ -1,9 +1,10 @@
-// Reading a run folder's files in the training tests: a whole file, and a CSV without its
-// timing columns (so runs compare apart from wall time).
+// Reading a run folder's files in the training tests: a whole file, a CSV without its timing
+// columns (so runs compare apart from wall time), and one CSV column by name.
 #pragma once
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/check.h"
 
@@ -28,4 +29,23 @@ inline std::string without_last_columns(const std::string& csv, int n_drop) {
         out += line + "\n";
     }
     return out;
+}
+
+// the cells of the column named name, row by row (the header excluded)
+inline std::vector<std::string> csv_column(const std::string& csv, const std::string& name) {
+    std::istringstream in(csv);
+    std::string line, cell;
+    std::getline(in, line);
+    std::istringstream header(line);
+    int column = -1;
+    for (int k = 0; std::getline(header, cell, ','); ++k)
+        if (cell == name) column = k;
+    CHECK(column >= 0);
+    std::vector<std::string> cells;
+    while (std::getline(in, line)) {
+        std::istringstream row(line);
+        for (int k = 0; k <= column; ++k) CHECK(bool(std::getline(row, cell, ',')));
+        cells.push_back(cell);
+    }
+    return cells;
 }

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -34,15 +33,9 @@ std::vector<float> entry(const TensorFile& f, const std::string& name, size_t* w
 
 // train.csv's row 1 value in the named column
 double train_csv_value(const std::string& folder, const std::string& column) {
-    std::istringstream in(read_file(folder + "/train.csv"));
-    std::string header, row;
-    CHECK(std::getline(in, header) && std::getline(in, row));
-    std::istringstream h(header), r(row);
-    std::string name, value;
-    while (std::getline(h, name, ',') && std::getline(r, value, ','))
-        if (name == column) return std::stod(value);
-    CHECK(false);
-    return 0;
+    const std::vector<std::string> cells = csv_column(read_file(folder + "/train.csv"), column);
+    CHECK(!cells.empty());
+    return std::stod(cells[0]);
 }
 
 // the acting columns against the replay of the episode's 500 transitions

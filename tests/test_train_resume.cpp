@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -35,20 +34,8 @@ int run(const std::string& cmd) {
 
 // the sum of a train.csv column over its rows
 long column_sum(const std::string& csv, const std::string& name) {
-    std::istringstream in(csv);
-    std::string line, cell;
-    std::getline(in, line);
-    std::istringstream header(line);
-    int column = -1;
-    for (int k = 0; std::getline(header, cell, ','); ++k)
-        if (cell == name) column = k;
-    CHECK(column >= 0);
     long sum = 0;
-    while (std::getline(in, line)) {
-        std::istringstream row(line);
-        for (int k = 0; k <= column; ++k) CHECK(bool(std::getline(row, cell, ',')));
-        sum += std::stol(cell);
-    }
+    for (const std::string& cell : csv_column(csv, name)) sum += std::stol(cell);
     return sum;
 }
 
