@@ -101,8 +101,8 @@ embed:
 test: all embed
 	@sh tests/run_all.sh
 
-# the sanitized build: the tests and the two programs they run, nothing else
-sanitize-build: $(TEST_BINS) $(BINDIR)/train $(BINDIR)/envs
+# the sanitized build: the tests and the three programs they run, nothing else
+sanitize-build: $(TEST_BINS) $(BINDIR)/train $(BINDIR)/envs $(BINDIR)/waypoints
 
 SAN_ROOT := build/sanitize/root
 sanitize:

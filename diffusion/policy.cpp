@@ -276,7 +276,7 @@ void hidi_policy_reset(HidiPolicy* p, uint64_t seed) {
 }
 
 void hidi_policy_act(HidiPolicy* p, const float* obs, const float* goal, float* action) {
-    const int S = p->S, G = p->G, A = p->A;
+    const int G = p->G;
     if (p->relative)
         for (int g = 0; g < G; ++g) p->ag_now[size_t(g)] = obs[p->goal_index[size_t(g)]];
     // the subgoal: carried from the last step, or a new proposal every c steps
@@ -288,13 +288,16 @@ void hidi_policy_act(HidiPolicy* p, const float* obs, const float* goal, float* 
         p->subgoal.swap(p->carried);
     }
     if (p->t % p->c == 0) propose(p, obs, goal);
-    // the controller's action
-    copy_zeroed(obs, S, p->zeroed_index, p->low_in.data());
-    std::memcpy(p->low_in.data() + S, p->subgoal.data(), sizeof(float) * size_t(G));
-    const float* t = p->low.forward(p->low_in.data(), 1);
-    for (int a = 0; a < A; ++a) action[a] = t[a] * p->action_bound[size_t(a)];
+    hidi_policy_act_low(p, obs, p->subgoal.data(), action);
     p->ag_prev.swap(p->ag_now);
     ++p->t;
+}
+
+void hidi_policy_act_low(HidiPolicy* p, const float* obs, const float* subgoal, float* action) {
+    copy_zeroed(obs, p->S, p->zeroed_index, p->low_in.data());
+    std::memcpy(p->low_in.data() + p->S, subgoal, sizeof(float) * size_t(p->G));
+    const float* t = p->low.forward(p->low_in.data(), 1);
+    for (int a = 0; a < p->A; ++a) action[a] = t[a] * p->action_bound[size_t(a)];
 }
 
 const float* hidi_policy_subgoal(const HidiPolicy* p) { return p->subgoal.data(); }

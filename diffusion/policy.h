@@ -77,6 +77,9 @@ void hidi_policy_reset(HidiPolicy* policy, uint64_t seed);
 void hidi_policy_act(HidiPolicy* policy, const float* obs, const float* goal, float* action);
 // the current subgoal (G), after an act
 const float* hidi_policy_subgoal(const HidiPolicy* policy);
+// the controller alone: action (A) for obs (S) and a subgoal (G) the caller chose (an external
+// planner, a diagnosis); no high level, no carry, no draws, and the episode state is untouched
+void hidi_policy_act_low(HidiPolicy* policy, const float* obs, const float* subgoal, float* action);
 
 int hidi_policy_obs_dim(const HidiPolicy* policy);
 int hidi_policy_goal_dim(const HidiPolicy* policy);

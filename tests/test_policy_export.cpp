@@ -136,6 +136,34 @@ void check_both_rules(Trainer* trainer, HidiPolicy* p, uint64_t seed, const std:
     CHECK(gp_means > 0 && gp_means < decisions);
 }
 
+// hidi_policy_act_low with subgoals of its own equals the full build's controller, allocates
+// nothing, and leaves the episode's acting as it was
+void check_controller_alone(Trainer* trainer, HidiPolicy* p) {
+    const HrlShape& shape = trainer->shape();
+    const int S = shape.state_dim, G = shape.subgoal_dim, A = shape.action_dim;
+    std::vector<float> obs, goal, subgoal(static_cast<size_t>(G)), got(static_cast<size_t>(A)), expected(static_cast<size_t>(A));
+    make_inputs(shape, 9, &obs, &goal);
+    Rng rng(4), unused(0);
+    hidi_policy_reset(p, 11);
+    std::vector<float> plain(static_cast<size_t>(A)), mixed(static_cast<size_t>(A));
+    for (int t = 0; t < kSteps; ++t) {
+        const float* o = obs.data() + size_t(t) * S;
+        for (int g = 0; g < G; ++g) subgoal[size_t(g)] = rng.uniform(-1.0f, 1.0f) * shape.subgoal_bound[size_t(g)];
+        const long allocations = allocation_count();
+        hidi_policy_act_low(p, o, subgoal.data(), got.data());
+        CHECK(allocation_count() == allocations);
+        trainer->controller().act(o, subgoal.data(), /*explore=*/false, &unused, expected.data());
+        for (int a = 0; a < A; ++a) CHECK(got[size_t(a)] == expected[size_t(a)]);
+        hidi_policy_act(p, o, goal.data(), mixed.data());
+    }
+    // the same episode without the interleaved controller calls acts the same
+    hidi_policy_reset(p, 11);
+    for (int t = 0; t < kSteps; ++t) {
+        hidi_policy_act(p, obs.data() + size_t(t) * S, goal.data(), plain.data());
+        if (t + 1 == kSteps) CHECK(plain == mixed);
+    }
+}
+
 struct LoadedPolicy {
     std::vector<uint8_t> bytes;
     std::vector<max_align_t> memory;
@@ -204,6 +232,7 @@ void check_same_actions(const std::string& method, const std::string& task, bool
     }
     // the sampled high levels draw from the seed's stream: another seed acts differently
     if (method != "hiro") CHECK(differing_seeds == 1);
+    check_controller_alone(&trainer, p);
     std::printf("%s on %s (%s subgoals%s): %d actions identical to the full build for 2 seeds\n",
                 method.c_str(), task.c_str(), shape.relative ? "relative" : "absolute",
                 with_gp ? ", fitted GP" : "", kSteps);
