@@ -199,6 +199,9 @@ const std::vector<Option>& options() {
         t.push_back(integer<int64_t>("high-iterations", 0, int64_t(1) << 30,
                                      [](auto& c) -> auto& { return c.high_iterations; },
                                      "manager updates at each episode end; 0: ceil(episode steps / 10)"));
+        t.push_back(integer<int64_t>("high-warmup-steps", 0, int64_t(1) << 40,
+                                     [](auto& c) -> auto& { return c.high_warmup_steps; },
+                                     "before this env step: uniform subgoals, no manager updates; 0: none"));
         add_hidi_options(t);
         return t;
     }();

@@ -73,6 +73,7 @@ struct TrainConfig {
     bool inner_dones = true;            // controller transitions end at every subgoal period
     int64_t low_iterations = 0;         // controller updates per episode end; 0: episode steps
     int64_t high_iterations = 0;        // manager updates; 0: ceil(episode steps / 10)
+    int64_t high_warmup_steps = 0;      // before this env step: uniform subgoals, no manager updates
     HidiConfig hidi;                    // the diffusion high level (methods hidi*, hiro-gp)
 
     TrainConfig() { low.gamma = 0.95; }

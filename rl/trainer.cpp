@@ -261,7 +261,12 @@ void Trainer::run_episode() {
         copy_zeroed(obs, S, shape_.manager_zeroed_index, high_in_.data());
         std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
         const double t0 = now_seconds();
-        manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
+        if (total_steps_ < config_.high_warmup_steps) {
+            for (int d = 0; d < G; ++d)
+                subgoal_[size_t(d)] = rng_.uniform(-shape_.subgoal_bound[size_t(d)], shape_.subgoal_bound[size_t(d)]);
+        } else {
+            manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
+        }
         high_decision_seconds_ += now_seconds() - t0;
         if (!all_finite(subgoal_.data(), G)) numeric_fault("the high level proposed a non-finite subgoal");
         ++high_decisions_;
@@ -333,10 +338,11 @@ void Trainer::train_at_episode_end(int episode_steps) {
     const int high_iters = config_.high_iterations > 0 ? int(config_.high_iterations) : (episode_steps + 9) / 10;
     const LowStats lo = controller_->train(*low_buffer_, low_iters, &rng_);
     check_finite("the controller's", lo.critic_loss, lo.actor_loss, lo.mean_q);
-    const HighStats hi = manager_->train(*high_buffer_, controller_->td3(), high_iters, &rng_);
-    check_finite("the manager's", hi.critic_loss, hi.actor_loss, hi.mean_q);
     low_sum_.critic_loss += lo.critic_loss, low_sum_.actor_loss += lo.actor_loss, low_sum_.mean_q += lo.mean_q;
     low_sum_.iterations += lo.iterations;
+    if (total_steps_ <= config_.high_warmup_steps) return;   // every decision so far was a warm-up one
+    const HighStats hi = manager_->train(*high_buffer_, controller_->td3(), high_iters, &rng_);
+    check_finite("the manager's", hi.critic_loss, hi.actor_loss, hi.mean_q);
     high_sum_ += hi;
 }
 

@@ -2,7 +2,9 @@
 //
 // Episodes run with exploration; at each episode end the controller trains `episode steps`
 // iterations and the manager ceil(episode steps / 10); the manager also sees every env step
-// (HighLevel::after_env_step: the GP refits). Every eval_every steps (at the next episode end)
+// (HighLevel::after_env_step: the GP refits). With high_warmup_steps, decisions before that env
+// step are uniform subgoals in the bounds (drawn from the training stream) and the manager does
+// not train until an episode ends past it. Every eval_every steps (at the next episode end)
 // eval_episodes episodes run on the task's evaluation goal without noise, the manager's draws
 // (a sampled subgoal, a selection rule) from a stream seeded per evaluation episode, so an
 // evaluation changes no training state. The run folder gets

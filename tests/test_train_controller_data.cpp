@@ -1,11 +1,14 @@
-// What a training episode stores for the controller, read back from the checkpoint written at
-// its end (one PointMaze episode: 500 steps, c = 10, small networks):
-//   - where a transition ends (its done flag): with --inner-dones 1 (the default) at every
-//     subgoal period c and at the episode's end, with 0 only at the episode's end, the reference
-//     code's default;
+// What a training episode stores, read back from the checkpoint written at its end (one
+// PointMaze episode: 500 steps, c = 10, small networks):
+//   - where a controller transition ends (its done flag): with --inner-dones 1 (the default) at
+//     every subgoal period c and at the episode's end, with 0 only at the episode's end, the
+//     reference code's default;
 //   - train.csv's acting columns, recomputed from the replay: low_saturated (action components
 //     within 1% of their bound) and low_step_distance (mean ||ag' - ag|| = ||g - g'||, the
-//     carried subgoal's change).
+//     carried subgoal's change);
+//   - with --high-warmup-steps 500 the episode's 50 stored subgoals are uniform draws in the
+//     bounds (each coordinate's sd near b / sqrt(3), against the untrained actor's small spread
+//     plus noise 1) and only the controller trains (train.csv's manager critic loss 0).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -61,13 +64,14 @@ void check_acting_columns(const TensorFile& f, const std::string& folder, const 
     CHECK(distance > 0.0 && std::fabs(csv_distance - distance) < 1e-4 * distance);
 }
 
-// the done flags of the first episode's 500 controller transitions
-std::vector<float> first_episode_dones(bool inner_dones, const std::string& folder) {
+// one training episode into folder with the given extra option: its checkpoint in *f, the
+// shape's bounds returned
+HrlShape first_episode(const char* key, const char* value, const std::string& folder, TensorFile* f) {
     TrainConfig c;
     std::string error;
     const char* options[][2] = {{"env", "PointMaze"},   {"method", "hiro"},        {"seed", "3"},
                                 {"low-hidden", "16"},   {"high-hidden", "16"},     {"checkpoint-every", "500"},
-                                {"log-every", "500"},   {"inner-dones", inner_dones ? "1" : "0"}};
+                                {"log-every", "500"},   {key, value}};
     for (const auto& kv : options) CHECK(set_train_option(c, kv[0], kv[1], &error));
     c.eval_every = c.steps = int64_t(1) << 40;
     c.out = folder;
@@ -76,15 +80,48 @@ std::vector<float> first_episode_dones(bool inner_dones, const std::string& fold
     t.start(folder);
     t.run_episode();
     CHECK(t.steps_done() == 500);
+    CHECK(f->load(folder + "/checkpoint.bin", &error));
+    return t.shape();
+}
+
+// the done flags of the first episode's 500 controller transitions
+std::vector<float> first_episode_dones(bool inner_dones, const std::string& folder) {
     TensorFile f;
-    CHECK(f.load(folder + "/checkpoint.bin", &error));
+    std::string error;
+    const HrlShape shape = first_episode("inner-dones", inner_dones ? "1" : "0", folder, &f);
     const TensorEntry* done = f.find("replay/low/done");
     CHECK(done && done->dtype == DType::f32 && done->shape.size() == 2 && done->shape[0] >= 500);
     std::vector<float> flags(size_t(done->shape[0]));
     CHECK(f.read_f32("replay/low/done", flags.data(), done->shape, &error));
     flags.resize(500);
-    check_acting_columns(f, folder, t.shape().action_bound);
+    check_acting_columns(f, folder, shape.action_bound);
     return flags;
+}
+
+// the spread of the episode's 50 stored subgoals, and train.csv's manager critic loss
+void check_warmup(bool warmup, const std::string& folder) {
+    TensorFile f;
+    const std::vector<float> bound = first_episode("high-warmup-steps", warmup ? "500" : "0", folder, &f).subgoal_bound;
+    size_t G = 0;
+    const std::vector<float> g = entry(f, "replay/high/subgoal", &G);
+    CHECK(G == bound.size() && g.size() >= 50 * G);
+    // the spread of each coordinate over the episode: a uniform draw in [-b, b] has sd b / sqrt(3)
+    double spread = 0;
+    for (size_t d = 0; d < G; ++d) {
+        double sum = 0, sum_sq = 0;
+        for (size_t i = 0; i < 50; ++i) {
+            const double u = g[i * G + d] / bound[d];
+            CHECK(std::fabs(u) <= 1.0);
+            sum += u, sum_sq += u * u;
+        }
+        spread += std::sqrt(sum_sq / 50 - (sum / 50) * (sum / 50)) / double(G);
+    }
+    const double high_loss = train_csv_value(folder, "high_critic_loss"), low_loss = train_csv_value(folder, "low_critic_loss");
+    std::printf("warm-up %d: stored subgoals' sd of g_d / b_d %.3f, manager critic loss %g, controller's %g\n",
+                int(warmup), spread, high_loss, low_loss);
+    CHECK(low_loss > 0);
+    if (warmup) CHECK(spread > 0.45 && spread < 0.7 && high_loss == 0);
+    if (!warmup) CHECK(spread < 0.3 && high_loss > 0);
 }
 
 }  // namespace
@@ -102,6 +139,8 @@ int main() {
         episode_count += episode[size_t(i)] == 1.0f;
     }
     std::printf("done flags in one episode: %d with inner dones, %d without\n", inner_count, episode_count);
+    check_warmup(true, root + "/warmup");
+    check_warmup(false, root + "/no_warmup");
     std::filesystem::remove_all(root);
     std::printf("train controller data ok\n");
     return 0;
