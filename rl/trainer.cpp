@@ -19,7 +19,8 @@
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 5;   // 4: the actor loss's terms in trainer/sums; 5: the acting ones
+constexpr int64_t kCheckpointFormat = 6;   // 4: the actor loss's terms in trainer/sums; 5: the acting ones;
+                                           // 6: the decisions' saturation
 
 // the CSV files of a run folder, in the order of the Trainer's csv_ array
 struct CsvSpec {
@@ -31,8 +32,8 @@ constexpr CsvSpec kCsv[Trainer::kCsvCount] = {
     {"train.csv",
      "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
      "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,high_dm_loss,high_gp_loss,"
-     "high_dpg_loss,high_dm_grad_norm,high_policy_grad_norm,low_saturated,low_step_distance,steps_per_s,"
-     "wall_seconds"},
+     "high_dpg_loss,high_dm_grad_norm,high_policy_grad_norm,high_saturated,low_saturated,low_step_distance,"
+     "steps_per_s,wall_seconds"},
     {"timing.csv", "step,high_decisions,high_decision_seconds"},
     {"eval_trace.csv", "eval_step,t,achieved_x,achieved_y,subgoal_x,subgoal_y"},
 };
@@ -165,8 +166,8 @@ void Trainer::resume(const std::string& folder) {
     high_sum_.iterations = int(counters[9]);
     high_sum_.gp_fits = int(counters[10]), high_sum_.gp_fit_failures = int(counters[11]);
     high_decisions_ = counters[12];
-    double sums[16];
-    if (!f.read_f64("trainer/sums", sums, {16}, &error)) fail(error);
+    double sums[18];
+    if (!f.read_f64("trainer/sums", sums, {18}, &error)) fail(error);
     wall_before_ = sums[0], log_start_wall_ = sums[1];
     low_sum_.critic_loss = sums[2], low_sum_.actor_loss = sums[3], low_sum_.mean_q = sums[4];
     high_sum_.critic_loss = sums[5], high_sum_.actor_loss = sums[6], high_sum_.mean_q = sums[7];
@@ -174,6 +175,7 @@ void Trainer::resume(const std::string& folder) {
     high_sum_.actor_dm = sums[9], high_sum_.actor_gp = sums[10], high_sum_.actor_dpg = sums[11];
     high_sum_.dm_grad_norm = sums[12], high_sum_.policy_grad_norm = sums[13];
     saturated_actions_ = sums[14], step_distance_ = sums[15];
+    saturated_subgoals_ = sums[16], window_decisions_ = sums[17];
     RngState st;
     if (!f.read_bytes("trainer/rng", &st, sizeof st, &error)) fail(error);
     if (!rng_state_valid(st)) fail("trainer/rng is not a valid random stream state");
@@ -214,13 +216,14 @@ void Trainer::save_checkpoint() {
                                   high_sum_.gp_fit_failures,
                                   high_decisions_};
     w.add_i64("trainer/counters", counters, {13});
-    const double sums[16] = {wall_seconds(),          log_start_wall_,        low_sum_.critic_loss,
+    const double sums[18] = {wall_seconds(),          log_start_wall_,        low_sum_.critic_loss,
                              low_sum_.actor_loss,     low_sum_.mean_q,        high_sum_.critic_loss,
                              high_sum_.actor_loss,    high_sum_.mean_q,       high_decision_seconds_,
                              high_sum_.actor_dm,      high_sum_.actor_gp,     high_sum_.actor_dpg,
                              high_sum_.dm_grad_norm,  high_sum_.policy_grad_norm,
-                             saturated_actions_,      step_distance_};
-    w.add_f64("trainer/sums", sums, {16});
+                             saturated_actions_,      step_distance_,         saturated_subgoals_,
+                             window_decisions_};
+    w.add_f64("trainer/sums", sums, {18});
     const RngState st = rng_.state();
     w.add_bytes("trainer/rng", &st, sizeof st);
     int64_t csv_bytes[kCsvCount];
@@ -270,6 +273,9 @@ void Trainer::run_episode() {
         high_decision_seconds_ += now_seconds() - t0;
         if (!all_finite(subgoal_.data(), G)) numeric_fault("the high level proposed a non-finite subgoal");
         ++high_decisions_;
+        window_decisions_ += 1;
+        for (int d = 0; d < G; ++d)
+            saturated_subgoals_ += std::fabs(subgoal_[size_t(d)]) >= 0.99f * shape_.subgoal_bound[size_t(d)];
         std::copy(obs, obs + S, seg_start_.begin());
         std::copy(subgoal_.begin(), subgoal_.end(), seg_subgoal_.begin());
     };
@@ -367,16 +373,17 @@ void Trainer::write_train_row() {
     const HighStats& h = high_sum_;
     const double steps = double(std::max<int64_t>(1, total_steps_ - log_start_step_));
     std::fprintf(csv_[kTrainCsv],
-                 "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.1f\n",
+                 "%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.1f\n",
                  (long long)total_steps_, (long long)episodes_, low_sum_.critic_loss / lo_n,
                  low_sum_.actor_loss / lo_n, low_sum_.mean_q / lo_n, h.critic_loss / hi_n, h.actor_loss / hi_n,
                  h.mean_q / hi_n, h.relabeled_changed, h.gp_fits, h.gp_fit_failures, h.actor_dm / hi_n,
                  h.actor_gp / hi_n, h.actor_dpg / hi_n, h.dm_grad_norm / hi_n, h.policy_grad_norm / hi_n,
+                 saturated_subgoals_ / (std::max(1.0, window_decisions_) * shape_.subgoal_dim),
                  saturated_actions_ / (steps * shape_.action_dim), step_distance_ / steps, rate, wall);
     std::fflush(csv_[kTrainCsv]);
     low_sum_ = LowStats();
     high_sum_ = HighStats();
-    saturated_actions_ = step_distance_ = 0;
+    saturated_actions_ = step_distance_ = saturated_subgoals_ = window_decisions_ = 0;
     log_start_step_ = total_steps_;
     log_start_wall_ = wall;
 }

@@ -11,7 +11,9 @@
 //   config.txt   the resolved configuration (written by the caller, see apps/train.cpp)
 //   eval.csv     step, success_rate, mean_return, mean_final_distance, reachability, wall_seconds
 //   train.csv    step, episodes, low/high critic loss, actor loss, mean Q, relabeled subgoals
-//                changed, GP fits and failed fits, steps_per_s, wall_seconds
+//                changed, GP fits and failed fits, the HIDI actor loss's terms and gradient norms,
+//                the saturated share of subgoals and of actions, the distance moved per step,
+//                steps_per_s, wall_seconds
 //   checkpoint.bin  everything needed to continue bit for bit (networks, optimiser moments,
 //                replay buffers, random streams, counters, the CSV lengths)
 // Checkpoints are written at episode ends (every checkpoint_every steps, and at the end), to a
@@ -122,6 +124,9 @@ private:
     // over the training steps since the last row: action components within 1% of their bound,
     // and the sum of ||ag' - ag|| (how far the low level moves the achieved goal per step)
     double saturated_actions_ = 0, step_distance_ = 0;
+    // over the decisions since the last row: subgoal components within 1% of their bound (after
+    // the exploration noise, as stored), and the decisions
+    double saturated_subgoals_ = 0, window_decisions_ = 0;
 
     TrainProgress progress_;
     double t_start_ = 0;

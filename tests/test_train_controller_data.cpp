@@ -6,9 +6,11 @@
 //   - train.csv's acting columns, recomputed from the replay: low_saturated (action components
 //     within 1% of their bound) and low_step_distance (mean ||ag' - ag|| = ||g - g'||, the
 //     carried subgoal's change);
-//   - with --high-warmup-steps 500 the episode's 50 stored subgoals are uniform draws in the
-//     bounds (each coordinate's sd near b / sqrt(3), against the untrained actor's small spread
-//     plus noise 1) and only the controller trains (train.csv's manager critic loss 0).
+//   - train.csv's high_saturated, recomputed from the episode's 50 stored subgoals (most of
+//     them clipped to the bounds with --high-expl-noise 20);
+//   - with --high-warmup-steps 500 those subgoals are uniform draws in the bounds (each
+//     coordinate's sd near b / sqrt(3), against the untrained actor's small spread plus noise 1)
+//     and only the controller trains (train.csv's manager critic loss 0).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +100,30 @@ std::vector<float> first_episode_dones(bool inner_dones, const std::string& fold
     return flags;
 }
 
+// train.csv's high_saturated against the episode's 50 stored subgoals (50 x G): the share of
+// components within 1% of their bound
+double check_high_saturated(const std::string& folder, const std::vector<float>& g, const std::vector<float>& bound) {
+    const size_t G = bound.size();
+    double saturated = 0;
+    for (size_t i = 0; i < 50; ++i)
+        for (size_t d = 0; d < G; ++d) saturated += std::fabs(g[i * G + d]) >= 0.99f * bound[d];
+    saturated /= double(50 * G);
+    CHECK(std::fabs(train_csv_value(folder, "high_saturated") - saturated) < 1e-5);
+    return saturated;
+}
+
+// with exploration noise 20 on bounds of 10 most stored subgoals are clipped to the bounds
+void check_clipped_subgoals(const std::string& folder) {
+    TensorFile f;
+    const std::vector<float> bound = first_episode("high-expl-noise", "20", folder, &f).subgoal_bound;
+    size_t G = 0;
+    const std::vector<float> g = entry(f, "replay/high/subgoal", &G);
+    CHECK(G == bound.size() && g.size() >= 50 * G);
+    const double saturated = check_high_saturated(folder, g, bound);
+    std::printf("subgoal noise 20: %.3f of the stored subgoals' components saturated\n", saturated);
+    CHECK(saturated > 0.4);
+}
+
 // the spread of the episode's 50 stored subgoals, and train.csv's manager critic loss
 void check_warmup(bool warmup, const std::string& folder) {
     TensorFile f;
@@ -116,9 +142,10 @@ void check_warmup(bool warmup, const std::string& folder) {
         }
         spread += std::sqrt(sum_sq / 50 - (sum / 50) * (sum / 50)) / double(G);
     }
+    const double saturated = check_high_saturated(folder, g, bound);
     const double high_loss = train_csv_value(folder, "high_critic_loss"), low_loss = train_csv_value(folder, "low_critic_loss");
-    std::printf("warm-up %d: stored subgoals' sd of g_d / b_d %.3f, manager critic loss %g, controller's %g\n",
-                int(warmup), spread, high_loss, low_loss);
+    std::printf("warm-up %d: stored subgoals' sd of g_d / b_d %.3f, %.3f saturated, manager critic loss %g, "
+                "controller's %g\n", int(warmup), spread, saturated, high_loss, low_loss);
     CHECK(low_loss > 0);
     if (warmup) CHECK(spread > 0.45 && spread < 0.7 && high_loss == 0);
     if (!warmup) CHECK(spread < 0.3 && high_loss > 0);
@@ -141,6 +168,7 @@ int main() {
     std::printf("done flags in one episode: %d with inner dones, %d without\n", inner_count, episode_count);
     check_warmup(true, root + "/warmup");
     check_warmup(false, root + "/no_warmup");
+    check_clipped_subgoals(root + "/clipped");
     std::filesystem::remove_all(root);
     std::printf("train controller data ok\n");
     return 0;
