@@ -131,8 +131,7 @@ EpisodeResult run_episode(Task& task, HidiPolicy* policy, const Options& o, uint
     const double start[2] = {task.achieved_goal()[0], task.achieved_goal()[1]};
     const double goal[2] = {task.desired_goal()[0], task.desired_goal()[1]};
     const std::vector<double> path = shortest_free_path(map, start, goal, clearance, 0.25);
-    if (path.empty())
-    {
+    if (path.empty()) {
         char message[160];
         std::snprintf(message, sizeof message,
                       "no free path from the start to the goal keeps %g from the walls (try a smaller --clearance)",
