@@ -263,16 +263,16 @@ void Trainer::run_episode() {
     const auto propose = [&](const float* obs) {
         copy_zeroed(obs, S, shape_.manager_zeroed_index, high_in_.data());
         std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
-        const double t0 = now_seconds();
         if (total_steps_ < config_.high_warmup_steps) {
             for (int d = 0; d < G; ++d)
                 subgoal_[size_t(d)] = rng_.uniform(-shape_.subgoal_bound[size_t(d)], shape_.subgoal_bound[size_t(d)]);
-        } else {
+        } else {   // timing.csv times the high level's own decisions only
+            const double t0 = now_seconds();
             manager_->propose(high_in_.data(), /*explore=*/true, &rng_, subgoal_.data());
+            high_decision_seconds_ += now_seconds() - t0;
+            ++high_decisions_;
         }
-        high_decision_seconds_ += now_seconds() - t0;
         if (!all_finite(subgoal_.data(), G)) numeric_fault("the high level proposed a non-finite subgoal");
-        ++high_decisions_;
         window_decisions_ += 1;
         for (int d = 0; d < G; ++d)
             saturated_subgoals_ += std::fabs(subgoal_[size_t(d)]) >= 0.99f * shape_.subgoal_bound[size_t(d)];

@@ -134,9 +134,9 @@ private:
     // per step of the first episode of the last evaluation: achieved goal (G) then the
     // active subgoal's target (G)
     std::vector<float> trace_;
-    // high-level decisions during training and their wall time (checkpointed)
-    int64_t high_decisions_ = 0;
-    double high_decision_seconds_ = 0;
+    // high-level decisions during training and their wall time (checkpointed), for timing.csv
+    int64_t high_decisions_ = 0;           // the high level's own decisions (not the warm-up's)
+    double high_decision_seconds_ = 0;     // and the time they took
 
     // episode buffers (sized once)
     std::vector<float> obs_, obs2_, ag_, ag2_, subgoal_, next_subgoal_, action_;

@@ -9,8 +9,9 @@
 //   - train.csv's high_saturated, recomputed from the episode's 50 stored subgoals (most of
 //     them clipped to the bounds with --high-expl-noise 20);
 //   - with --high-warmup-steps 500 those subgoals are uniform draws in the bounds (each
-//     coordinate's sd near b / sqrt(3), against the untrained actor's small spread plus noise 1)
-//     and only the controller trains (train.csv's manager critic loss 0).
+//     coordinate's sd near b / sqrt(3), against the untrained actor's small spread plus noise 1),
+//     only the controller trains (train.csv's manager critic loss 0) and no decision counts as
+//     the high level's (the timed ones of timing.csv).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -143,6 +144,11 @@ void check_warmup(bool warmup, const std::string& folder) {
         spread += std::sqrt(sum_sq / 50 - (sum / 50) * (sum / 50)) / double(G);
     }
     const double saturated = check_high_saturated(folder, g, bound);
+    // the high level's own decisions (timed in timing.csv): none during the warm-up
+    int64_t counters[13];
+    std::string error;
+    CHECK(f.read_i64("trainer/counters", counters, {13}, &error));
+    CHECK(counters[12] == (warmup ? 0 : 50));
     const double high_loss = train_csv_value(folder, "high_critic_loss"), low_loss = train_csv_value(folder, "low_critic_loss");
     std::printf("warm-up %d: stored subgoals' sd of g_d / b_d %.3f, %.3f saturated, manager critic loss %g, "
                 "controller's %g\n", int(warmup), spread, saturated, high_loss, low_loss);
