@@ -9,7 +9,7 @@
 // evaluation start and goal, no exploration noise). Bad input: a message and exit code 2.
 #include "core/files.h"
 #include "core/parse.h"
-#include "diffusion/policy.h"
+#include "diffusion/loaded_policy.h"
 #include "env/map_path.h"
 #include "env/physics.h"
 #include "env/svg_map.h"
@@ -95,22 +95,10 @@ Options parse_options(int argc, char** argv) {
 }
 
 // the policy file loaded into an owned, max-aligned block
-struct LoadedPolicy {
-    std::string bytes;
-    std::vector<std::max_align_t> block;
-    HidiPolicy* policy = nullptr;
-    ~LoadedPolicy() { hidi_policy_release(policy); }
-};
-
 void load_policy(const std::string& path, LoadedPolicy* out) {
-    std::string error;
-    if (!read_file(path, &out->bytes, &error)) throw BadInput(error);
-    const size_t need = hidi_policy_memory_size(out->bytes.data(), out->bytes.size());
-    out->block.resize(need / sizeof(std::max_align_t) + 1);
-    char message[256] = "";
-    out->policy = hidi_policy_load(out->bytes.data(), out->bytes.size(), out->block.data(),
-                                   out->block.size() * sizeof(std::max_align_t), message, sizeof message);
-    if (!out->policy) throw BadInput(path + ": " + message);
+    std::string bytes, error;
+    if (!read_file(path, &bytes, &error)) throw BadInput(error);
+    if (!out->load(bytes.data(), bytes.size(), &error)) throw BadInput(path + ": " + error);
 }
 
 struct EpisodeResult {
@@ -179,7 +167,7 @@ int run(const Options& o) {
         throw BadInput(info.name + " has no x,y subgoals: waypoints leads controllers in the 2-D maze tasks");
     LoadedPolicy loaded;
     load_policy(o.policy_path, &loaded);
-    HidiPolicy* p = loaded.policy;
+    HidiPolicy* p = loaded.get();
     if (hidi_policy_obs_dim(p) != info.obs_dim || hidi_policy_subgoal_dim(p) != info.goal_dim ||
         hidi_policy_action_dim(p) != info.action_dim)
         throw BadInput(o.policy_path + ": a policy for observation " + std::to_string(hidi_policy_obs_dim(p)) +

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "diffusion/policy.h"
+#include "diffusion/loaded_policy.h"
 #include "rl/hidi_manager.h"
 #include "rl/policy_export.h"
 #include "rl/trainer.h"
@@ -164,24 +164,13 @@ void check_controller_alone(Trainer* trainer, HidiPolicy* p) {
     }
 }
 
-struct LoadedPolicy {
-    std::vector<uint8_t> bytes;
-    std::vector<max_align_t> memory;
-    HidiPolicy* policy = nullptr;
-    ~LoadedPolicy() { hidi_policy_release(policy); }
-};
-
 void load(const Trainer& trainer, LoadedPolicy* out) {
     TensorFileWriter writer;
     write_policy(trainer, &writer);
-    out->bytes = writer.serialize();
-    const size_t need = hidi_policy_memory_size(out->bytes.data(), out->bytes.size());
-    out->memory.resize(need / sizeof(max_align_t) + 1);
-    char error[256] = "";
-    out->policy = hidi_policy_load(out->bytes.data(), out->bytes.size(), out->memory.data(),
-                                   out->memory.size() * sizeof(max_align_t), error, sizeof error);
-    if (!out->policy) std::fprintf(stderr, "%s\n", error);
-    CHECK(out->policy != nullptr);
+    const std::vector<uint8_t> bytes = writer.serialize();
+    std::string error;
+    if (!out->load(bytes.data(), bytes.size(), &error)) std::fprintf(stderr, "%s\n", error.c_str());
+    CHECK(out->get() != nullptr);
 }
 
 // the policy's actions over the same inputs equal the reference bit for bit, for two seeds
@@ -192,7 +181,7 @@ void check_same_actions(const std::string& method, const std::string& task, bool
     LoadedPolicy loaded;
     load(trainer, &loaded);
     const HrlShape& shape = trainer.shape();
-    HidiPolicy* p = loaded.policy;
+    HidiPolicy* p = loaded.get();
     CHECK(hidi_policy_obs_dim(p) == shape.state_dim);
     CHECK(hidi_policy_goal_dim(p) == shape.goal_dim);
     CHECK(hidi_policy_subgoal_dim(p) == shape.subgoal_dim);
