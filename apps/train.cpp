@@ -43,7 +43,7 @@ void print_help() {
         "                                  every run ends by writing DIR/policy.bin\n"
         "  --list-envs                     list the tasks and exit\n"
         "  --help                          this text\n\n"
-        "options (default shown):\n%s\ntask options:\n%s\n",
+        "options (default shown):\n%s\n%s",
         train_options_help().c_str(), task_flags_help());
 }
 

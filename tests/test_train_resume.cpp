@@ -3,7 +3,7 @@
 // checkpoint and resumed; both give the eval.csv of the uninterrupted run (wall_seconds aside)
 // and the same train.csv rows (timing columns aside). The same for a stopped and resumed hidi
 // run whose GP refits, EMA steps and evaluation selection all happen within the test, which also
-// trains the same when it evaluates half as often. Also the run-folder refusals.
+// trains the same when it evaluates half as often. Also the run-folder refusals and --help.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -115,6 +115,12 @@ int main() {
     CHECK(run("bin/train --steps 0") == 2);
     CHECK(run("bin/train --no-such-flag 1") == 2);
     CHECK(run("bin/train --env NoSuchTask") == 2);
+    // --help exits 0 and shows each section once
+    const std::string help_path = dir + "/help.txt";
+    CHECK(std::system(("bin/train --help > " + help_path + " 2>&1").c_str()) == 0);
+    const std::string help = read_file(help_path);
+    for (const char* section : {"usage: train", "options (default shown):", "task options:", "--high-warmup-steps"})
+        CHECK(help.find(section) != std::string::npos && help.find(section) == help.rfind(section));
 
     CHECK(std::system(("rm -rf " + dir).c_str()) == 0);
     std::printf("resume ok\n");
