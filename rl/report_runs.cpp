@@ -80,6 +80,8 @@ void read_evals(const std::string& folder, RunRecord* run) {
     const size_t i_step = column_index(cols, "step"), i_success = column_index(cols, "success_rate"),
                  i_return = column_index(cols, "mean_return"), i_dist = column_index(cols, "mean_final_distance"),
                  i_reach = column_index(cols, "reachability"), i_wall = column_index(cols, "wall_seconds");
+    const size_t i_length = column_index(cols, "subgoal_length"), i_saturated = column_index(cols, "subgoal_saturated");
+    const bool has_subgoal_columns = i_length < cols.size() && i_saturated < cols.size();
     for (const auto& row : rows) {
         EvalRow e;
         e.step = int64_t(number_field(path, row[i_step]));
@@ -88,6 +90,10 @@ void read_evals(const std::string& folder, RunRecord* run) {
         e.mean_final_distance = number_field(path, row[i_dist]);
         e.reachability = number_field(path, row[i_reach]);
         e.wall_seconds = number_field(path, row[i_wall]);
+        if (has_subgoal_columns) {
+            e.subgoal_length = number_field(path, row[i_length]);
+            e.subgoal_saturated = number_field(path, row[i_saturated]);
+        }
         run->evals.push_back(e);
     }
     std::stable_sort(run->evals.begin(), run->evals.end(),

@@ -7,6 +7,7 @@
 // Files read (missing optional files leave their fields unset):
 //   config.txt       every option, key = value (required)
 //   eval.csv         step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds
+//                    (subgoal_length, subgoal_saturated: read when present; older runs lack them)
 //   train.csv        ...,steps_per_s,wall_seconds (the steps_per_s column is used)
 //   sweep.txt        written by bin/sweep when the run finished: steps, peak_rss_kb, ...
 //   timing.csv       step,high_decisions,high_decision_seconds (cumulative; optional)
@@ -23,6 +24,7 @@
 struct EvalRow {
     int64_t step = 0;
     double success_rate = 0, mean_return = 0, mean_final_distance = 0, reachability = 0, wall_seconds = 0;
+    double subgoal_length = -1, subgoal_saturated = -1;   // < 0: not in the file
 };
 
 // one evaluation episode: where the agent was at each step and which subgoal it pursued

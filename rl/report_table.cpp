@@ -82,17 +82,27 @@ std::string csv_number(const RunMean& m, double BootstrapInterval::*field) {
 
 }  // namespace
 
-bool run_score_at(const RunRecord& run, int64_t at, int window, double* success, double* reachability) {
+bool run_score_at(const RunRecord& run, int64_t at, int window, RunScore* score) {
     const int64_t half = run.config.eval_every / 2;
     std::vector<const EvalRow*> upto;
     for (const EvalRow& e : run.evals)
         if (e.step <= at + half) upto.push_back(&e);
     if (upto.empty() || upto.back()->step < at - half) return false;
     const size_t n = std::min(upto.size(), size_t(std::max(window, 1)));
-    double s = 0, r = 0;
-    for (size_t k = upto.size() - n; k < upto.size(); ++k) s += upto[k]->success_rate, r += upto[k]->reachability;
-    *success = s / double(n);
-    *reachability = r / double(n);
+    double s = 0, r = 0, length = 0, saturated = 0;
+    bool subgoal_columns = true;
+    for (size_t k = upto.size() - n; k < upto.size(); ++k) {
+        const EvalRow& e = *upto[k];
+        s += e.success_rate, r += e.reachability, length += e.subgoal_length, saturated += e.subgoal_saturated;
+        subgoal_columns = subgoal_columns && e.subgoal_length >= 0 && e.subgoal_saturated >= 0;
+    }
+    *score = RunScore();
+    score->success = s / double(n);
+    score->reachability = r / double(n);
+    if (subgoal_columns) {
+        score->subgoal_length = length / double(n);
+        score->subgoal_saturated = saturated / double(n);
+    }
     return true;
 }
 
@@ -140,15 +150,17 @@ Report build_report(const std::vector<RunRecord>& runs, const ReportOptions& opt
             cell.method = method;
             cell.at = options.at > 0 ? options.at : budget[task];
             cell.published = published_value(task, method);
-            std::vector<double> reach, decision, speed, memory;
+            std::vector<double> reach, length, saturated, decision, speed, memory;
             for (const RunRecord* r : it->second) {
-                double success = 0, reachability = 0;
-                if (!run_score_at(*r, cell.at, options.window, &success, &reachability)) {
+                RunScore score;
+                if (!run_score_at(*r, cell.at, options.window, &score)) {
                     ++cell.short_runs;
                     continue;
                 }
-                cell.scores.push_back(success);
-                reach.push_back(reachability);
+                cell.scores.push_back(score.success);
+                reach.push_back(score.reachability);
+                if (score.subgoal_length >= 0) length.push_back(score.subgoal_length);
+                if (score.subgoal_saturated >= 0) saturated.push_back(score.subgoal_saturated);
                 if (r->decision_ms >= 0) decision.push_back(r->decision_ms);
                 if (r->steps_per_s >= 0) speed.push_back(r->steps_per_s);
                 if (r->peak_rss_kb >= 0) memory.push_back(double(r->peak_rss_kb) / 1024.0);
@@ -160,6 +172,8 @@ Report build_report(const std::vector<RunRecord>& runs, const ReportOptions& opt
                                      options.seed, &cell.iqm, &error);
             }
             cell.reachability = mean_over_runs(reach, options);
+            cell.subgoal_length = mean_over_runs(length, options);
+            cell.subgoal_saturated = mean_over_runs(saturated, options);
             cell.decision_ms = mean_over_runs(decision, options);
             cell.steps_per_s = mean_over_runs(speed, options);
             cell.peak_rss_mb = mean_over_runs(memory, options);
@@ -211,11 +225,16 @@ std::string report_markdown(const Report& rep, const std::string& command) {
 
     md += "\n## Subgoal reachability\n\nMean distance (in achieved-goal units) between each subgoal generated "
           "during evaluation and where the low level actually was c steps later, over the same evaluations as "
-          "the success rate; mean over runs with its " + ci + " bootstrap interval. Smaller is more reachable.\n\n"
-          "| task | method | runs | reachability [" + ci + " CI] |\n|---|---|---|---|\n";
+          "the success rate; mean over runs with its " + ci + " bootstrap interval. Smaller is more reachable. "
+          "Beside it, from runs whose `eval.csv` records them: the mean length of those subgoals (with relative "
+          "subgoals, the displacement asked for) and the fraction of their components within 1% of the bound "
+          "(a TD3 manager stuck where its tanh saturates shows there).\n\n"
+          "| task | method | runs | reachability [" + ci + " CI] | subgoal length | at the bound |\n"
+          "|---|---|---|---|---|---|\n";
     for (const ReportCell& c : rep.cells)
         md += "| " + c.task + " | " + c.method + " | " + std::to_string(c.runs) + " | " +
-              (c.reachability.runs > 0 ? interval_text(c.reachability.value, 3) : "-") + " |\n";
+              (c.reachability.runs > 0 ? interval_text(c.reachability.value, 3) : "-") + " | " +
+              mean_text(c.subgoal_length, 2) + " | " + mean_text(c.subgoal_saturated, 2) + " |\n";
 
     md += "\n## Overhead\n\nMean over the counted runs, with " + ci + " bootstrap intervals. High-level decision "
           "time comes from the run's `timing.csv`, peak memory (resident set of the `bin/train` process) from the "
@@ -244,7 +263,7 @@ std::string report_markdown(const Report& rep, const std::string& command) {
 std::string report_csv(const Report& rep) {
     std::string csv =
         "task,method,budget_steps,runs,short_runs,iqm_success,iqm_lo,iqm_hi,published,reachability,reachability_lo,"
-        "reachability_hi,decision_ms,steps_per_s,peak_rss_mb\n";
+        "reachability_hi,subgoal_length,subgoal_saturated,decision_ms,steps_per_s,peak_rss_mb\n";
     const auto quoted = [](const std::string& s) { return s.find(',') == std::string::npos ? s : "\"" + s + "\""; };
     for (const ReportCell& c : rep.cells) {
         csv += quoted(c.task) + "," + c.method + "," + std::to_string(c.at) + "," + std::to_string(c.runs) + "," +
@@ -254,6 +273,8 @@ std::string report_csv(const Report& rep) {
         csv += csv_number(c.reachability, &BootstrapInterval::estimate) + "," +
                csv_number(c.reachability, &BootstrapInterval::lo) + "," +
                csv_number(c.reachability, &BootstrapInterval::hi) + ",";
+        csv += csv_number(c.subgoal_length, &BootstrapInterval::estimate) + "," +
+               csv_number(c.subgoal_saturated, &BootstrapInterval::estimate) + ",";
         csv += csv_number(c.decision_ms, &BootstrapInterval::estimate) + "," +
                csv_number(c.steps_per_s, &BootstrapInterval::estimate) + "," +
                csv_number(c.peak_rss_mb, &BootstrapInterval::estimate) + "\n";

@@ -37,6 +37,8 @@ struct ReportCell {
     BootstrapInterval iqm;         // IQM of scores with its percentile interval
     std::string published;         // the spec's value, or empty
     RunMean reachability;          // mean distance subgoal -> reached point, same evaluations
+    RunMean subgoal_length;        // mean subgoal norm, same evaluations (runs that record it)
+    RunMean subgoal_saturated;     // fraction of subgoal components at the bound, likewise
     RunMean decision_ms;           // mean high-level decision time
     RunMean steps_per_s;           // training speed
     RunMean peak_rss_mb;           // peak resident memory of the training process
@@ -58,9 +60,15 @@ struct Report {
     int runs_with_trace = 0, runs_with_timing = 0, runs_with_memory = 0;
 };
 
-// a run's success at the budget: the mean of its last options.window evaluations at steps
+// a run's figures at a budget, each the mean over the same evaluations
+struct RunScore {
+    double success = 0, reachability = 0;
+    double subgoal_length = -1, subgoal_saturated = -1;   // < 0: some of those evaluations lack them
+};
+
+// a run's score at the budget: the means of its last `window` evaluations at steps
 // <= at + eval_every / 2; false if its last such evaluation is before at - eval_every / 2
-bool run_score_at(const RunRecord& run, int64_t at, int window, double* success, double* reachability);
+bool run_score_at(const RunRecord& run, int64_t at, int window, RunScore* score);
 
 // the spec's published value for a task label and method ("0.950 [0.945, 0.955]"), or empty
 std::string published_value(const std::string& task, const std::string& method);

@@ -19,8 +19,8 @@
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 6;   // 4: the actor loss's terms in trainer/sums; 5: the acting ones;
-                                           // 6: the decisions' saturation
+constexpr int64_t kCheckpointFormat = 7;   // 4: the actor loss's terms in trainer/sums; 5: the acting ones;
+                                           // 6: the decisions' saturation; 7: eval.csv's subgoal columns
 
 // the CSV files of a run folder, in the order of the Trainer's csv_ array
 struct CsvSpec {
@@ -28,7 +28,8 @@ struct CsvSpec {
     const char* header;
 };
 constexpr CsvSpec kCsv[Trainer::kCsvCount] = {
-    {"eval.csv", "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds"},
+    {"eval.csv",
+     "step,success_rate,mean_return,mean_final_distance,reachability,subgoal_length,subgoal_saturated,wall_seconds"},
     {"train.csv",
      "step,episodes,low_critic_loss,low_actor_loss,low_mean_q,high_critic_loss,high_actor_loss,"
      "high_mean_q,high_relabeled_changed,high_gp_fits,high_gp_fit_failures,high_dm_loss,high_gp_loss,"
@@ -47,6 +48,19 @@ double norm_diff(const float* a, const float* b, int n) {
     return std::sqrt(s);
 }
 
+double norm(const float* v, int n) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += double(v[i]) * v[i];
+    return std::sqrt(s);
+}
+
+// how many of v's n components are within 1% of their bound (|v_i| >= 0.99 bound_i)
+int components_at_bound(const float* v, const std::vector<float>& bound, int n) {
+    int count = 0;
+    for (int i = 0; i < n; ++i) count += std::fabs(v[i]) >= 0.99f * bound[size_t(i)];
+    return count;
+}
+
 FILE* open_csv(const std::string& path, const char* mode) {
     FILE* f = std::fopen(path.c_str(), mode);
     if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
@@ -59,19 +73,12 @@ int64_t file_size(const std::string& path) {
     return stat(path.c_str(), &st) == 0 ? int64_t(st.st_size) : -1;
 }
 
-// the seed of evaluation episode `episode` of evaluation `index`
-uint64_t eval_seed(uint64_t run_seed, int64_t index, int episode) {
+}  // namespace
+
+uint64_t eval_episode_seed(uint64_t run_seed, int64_t index, int episode) {
     Rng r(run_seed ^ 0x6576616c5f736565ULL, uint64_t(index) * 100003ULL + uint64_t(episode));
     return r.next_u64();
 }
-
-// the stream of the manager's draws (a sampled subgoal, the selection rule) in that episode,
-// apart from the task's and from the training stream
-Rng eval_policy_rng(uint64_t run_seed, int64_t index, int episode) {
-    return Rng(eval_seed(run_seed, index, episode), 1);
-}
-
-}  // namespace
 
 std::unique_ptr<HighLevel> make_high_level(const HrlShape& shape, const TrainConfig& config,
                                            const Td3& controller, Rng* rng) {
@@ -274,8 +281,7 @@ void Trainer::run_episode() {
         }
         if (!all_finite(subgoal_.data(), G)) numeric_fault("the high level proposed a non-finite subgoal");
         window_decisions_ += 1;
-        for (int d = 0; d < G; ++d)
-            saturated_subgoals_ += std::fabs(subgoal_[size_t(d)]) >= 0.99f * shape_.subgoal_bound[size_t(d)];
+        saturated_subgoals_ += components_at_bound(subgoal_.data(), shape_.subgoal_bound, G);
         std::copy(obs, obs + S, seg_start_.begin());
         std::copy(subgoal_.begin(), subgoal_.end(), seg_subgoal_.begin());
     };
@@ -295,8 +301,7 @@ void Trainer::run_episode() {
         if (!all_finite(obs2_.data(), S) || !std::isfinite(r.reward))
             numeric_fault("the environment returned a non-finite observation or reward");
         controller_->next_subgoal(ag_.data(), subgoal_.data(), ag2_.data(), next_subgoal_.data());
-        for (int a = 0; a < A; ++a)
-            saturated_actions_ += std::fabs(action_[size_t(a)]) >= 0.99f * shape_.action_bound[size_t(a)];
+        saturated_actions_ += components_at_bound(action_.data(), shape_.action_bound, A);
         step_distance_ += norm_diff(ag2_.data(), ag_.data(), G);
         const float intrinsic = controller_->intrinsic_reward(ag_.data(), subgoal_.data(), ag2_.data(), action_.data());
         std::copy(obs_.begin(), obs_.end(), seg_states_.begin() + size_t(k) * S);
@@ -389,8 +394,9 @@ void Trainer::write_train_row() {
 }
 
 void Trainer::write_eval_row(const EvalResult& r) {
-    std::fprintf(csv_[kEvalCsv], "%lld,%.6g,%.6g,%.6g,%.6g,%.1f\n", (long long)total_steps_, r.success_rate,
-                 r.mean_return, r.mean_final_distance, r.reachability, wall_seconds());
+    std::fprintf(csv_[kEvalCsv], "%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f\n", (long long)total_steps_,
+                 r.success_rate, r.mean_return, r.mean_final_distance, r.reachability, r.subgoal_length,
+                 r.subgoal_saturated, wall_seconds());
     std::fflush(csv_[kEvalCsv]);
     std::fprintf(csv_[kTimingCsv], "%lld,%lld,%.6f\n", (long long)total_steps_, (long long)high_decisions_,
                  high_decision_seconds_);
@@ -415,16 +421,20 @@ EvalResult Trainer::evaluate(int64_t index) {
     std::vector<float>& ag = ag2_;
     std::vector<float> target(G), subgoal(G), next(G), action(shape_.action_dim);
     EvalResult out;
-    double reach_sum = 0;
-    int64_t reach_n = 0;
+    double reach_sum = 0, length_sum = 0;
+    int64_t reach_n = 0, decisions = 0, saturated = 0;
     for (int e = 0; e < config_.eval_episodes; ++e) {
-        task.reset(eval_seed(config_.seed, index, e), /*eval=*/true);
-        Rng policy_rng = eval_policy_rng(config_.seed, index, e);
+        const uint64_t seed = eval_episode_seed(config_.seed, index, e);
+        task.reset(seed, /*eval=*/true);
+        Rng policy_rng(seed, 1);   // the manager's draws, apart from the task's and the training stream
         const float* goal = task.desired_goal();
         const auto propose = [&] {
             copy_zeroed(task.observation(), S, shape_.manager_zeroed_index, high_in_.data());
             std::copy(goal, goal + shape_.goal_dim, high_in_.begin() + S);
             manager_->propose(high_in_.data(), /*explore=*/false, &policy_rng, subgoal.data());
+            ++decisions;
+            length_sum += norm(subgoal.data(), G);
+            saturated += components_at_bound(subgoal.data(), shape_.subgoal_bound, G);
             // where the subgoal asks the low level to be after c steps
             for (int g = 0; g < G; ++g)
                 target[size_t(g)] = shape_.relative ? task.achieved_goal()[g] + subgoal[size_t(g)] : subgoal[size_t(g)];
@@ -462,5 +472,7 @@ EvalResult Trainer::evaluate(int64_t index) {
     out.mean_return /= n;
     out.mean_final_distance /= n;
     out.reachability = reach_n > 0 ? reach_sum / double(reach_n) : 0.0;
+    out.subgoal_length = decisions > 0 ? length_sum / double(decisions) : 0.0;
+    out.subgoal_saturated = decisions > 0 ? double(saturated) / double(decisions * G) : 0.0;
     return out;
 }

@@ -9,7 +9,8 @@
 // (a sampled subgoal, a selection rule) from a stream seeded per evaluation episode, so an
 // evaluation changes no training state. The run folder gets
 //   config.txt   the resolved configuration (written by the caller, see apps/train.cpp)
-//   eval.csv     step, success_rate, mean_return, mean_final_distance, reachability, wall_seconds
+//   eval.csv     step, success_rate, mean_return, mean_final_distance, reachability,
+//                subgoal_length, subgoal_saturated (of the evaluation's decisions), wall_seconds
 //   train.csv    step, episodes, low/high critic loss, actor loss, mean Q, relabeled subgoals
 //                changed, GP fits and failed fits, the HIDI actor loss's terms and gradient norms,
 //                the saturated share of subgoals and of actions, the distance moved per step,
@@ -50,7 +51,9 @@ struct EvalResult {
     double success_rate = 0;
     double mean_return = 0;
     double mean_final_distance = 0;
-    double reachability = 0;   // mean ||subgoal target - achieved goal c steps later||
+    double reachability = 0;        // mean ||subgoal target - achieved goal c steps later||
+    double subgoal_length = 0;      // mean ||g|| of the decisions (relative: the displacement asked for)
+    double subgoal_saturated = 0;   // fraction of the decisions' components within 1% of their bound
 };
 
 struct TrainProgress {
@@ -59,6 +62,11 @@ struct TrainProgress {
     bool has_eval = false;
     EvalResult last_eval;
 };
+
+// the seed of episode `episode` of evaluation `index` in a run seeded run_seed: the task resets
+// with it, and Rng(seed, 1) is the stream of the manager's draws there (a sampled subgoal, the
+// selection rule), the stream hidi_policy_reset(policy, seed) gives the embeddable policy
+uint64_t eval_episode_seed(uint64_t run_seed, int64_t index, int episode);
 
 class Trainer {
 public:

@@ -1,6 +1,6 @@
 // bin/report's table (rl/report_table.h) on a small synthetic runs folder whose answer is worked
 // out by hand: per-run scores at the budget, IQM, short runs, published values, reachability,
-// overhead fields, the Markdown and CSV rows, and the two pictures parsed back as XML.
+// subgoal length and saturation (from the runs that record them), overhead fields, the Markdown and CSV rows, and the two pictures parsed back as XML.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -22,7 +22,8 @@ void write(const std::string& path, const std::string& text) {
     CHECK(bool(out));
 }
 
-// a run folder with eval rows (step, success, reachability)
+// a run folder with eval rows (step, success, reachability) or, when every row has five,
+// (step, success, reachability, subgoal_length, subgoal_saturated) as bin/train writes now
 void make_run(const std::string& root, const std::string& method, int seed,
               const std::vector<std::vector<double>>& evals, bool extras) {
     TrainConfig cfg;
@@ -33,9 +34,15 @@ void make_run(const std::string& root, const std::string& method, int seed,
     const std::string dir = root + "/PointMaze-" + method + "-seed" + std::to_string(seed);
     CHECK(mkdir(dir.c_str(), 0755) == 0);
     write(dir + "/config.txt", train_config_text(cfg));
-    std::string csv = "step,success_rate,mean_return,mean_final_distance,reachability,wall_seconds\n";
-    for (const auto& e : evals)
-        csv += std::to_string(int(e[0])) + "," + std::to_string(e[1]) + ",-1,2," + std::to_string(e[2]) + ",0.5\n";
+    const bool subgoal_columns = evals[0].size() == 5;
+    std::string csv = std::string("step,success_rate,mean_return,mean_final_distance,reachability,") +
+                      (subgoal_columns ? "subgoal_length,subgoal_saturated," : "") + "wall_seconds\n";
+    for (const auto& e : evals) {
+        CHECK(e.size() == evals[0].size());
+        csv += std::to_string(int(e[0])) + "," + std::to_string(e[1]) + ",-1,2," + std::to_string(e[2]) + ",";
+        if (subgoal_columns) csv += std::to_string(e[3]) + "," + std::to_string(e[4]) + ",";
+        csv += "0.5\n";
+    }
     write(dir + "/eval.csv", csv);
     write(dir + "/train.csv", "step,episodes,steps_per_s,wall_seconds\n1000,2,100,1\n2000,4,300,2\n");
     if (!extras) return;
@@ -75,7 +82,12 @@ int main() {
     const std::string root = tmpl;
 
     // hidi: scores at 4000 (mean of the evaluations at 2000, 3000, 4000) 0.4, 0.6, 1.0, 0.1
-    make_run(root, "hidi", 1, {{1000, 0, 1}, {2000, 0.2, 1}, {3000, 0.4, 1}, {4000, 0.6, 1}, {5000, 1, 9}}, true);
+    // hidi seed 1 and hiro seed 2 record the subgoal columns: at 4000, lengths 4 and 12, at the
+    // bound 0.4 and 0.9 (means of the same three evaluations)
+    make_run(root, "hidi", 1,
+             {{1000, 0, 1, 9, 0}, {2000, 0.2, 1, 2, 0.5}, {3000, 0.4, 1, 4, 0.5}, {4000, 0.6, 1, 6, 0.2},
+              {5000, 1, 9, 9, 0}},
+             true);
     make_run(root, "hidi", 2, {{1000, 0, 2}, {2000, 0.6, 2}, {3000, 0.6, 2}, {4000, 0.6, 2}, {5000, 1, 9}}, false);
     make_run(root, "hidi", 3, {{1000, 0, 3}, {2000, 1, 3}, {3000, 1, 3}, {4000, 1, 3}}, false);
     make_run(root, "hidi", 4, {{1000, 0, 4}, {2000, 0, 4}, {3000, 0, 4}, {4020, 0.3, 4}}, false);
@@ -83,7 +95,7 @@ int main() {
     make_run(root, "hidi", 5, {{1000, 0.5, 7}, {2000, 0.5, 7}}, false);
     // hiro: scores 0.1 and 0.3
     make_run(root, "hiro", 1, {{2000, 0, 5}, {3000, 0, 5}, {4000, 0.3, 5}}, false);
-    make_run(root, "hiro", 2, {{2000, 0.3, 6}, {3000, 0.3, 6}, {4000, 0.3, 6}}, false);
+    make_run(root, "hiro", 2, {{2000, 0.3, 6, 10, 1}, {3000, 0.3, 6, 12, 1}, {4000, 0.3, 6, 14, 0.7}}, false);
 
     const std::vector<RunRecord> runs = read_runs(root);
     CHECK(runs.size() == 7);
@@ -102,6 +114,9 @@ int main() {
     CHECK_NEAR(hidi.iqm.estimate, 0.5, 1e-12);     // middle two of {0.1, 0.4, 0.6, 1.0}
     CHECK(hidi.iqm.lo >= 0.1 - 1e-12 && hidi.iqm.lo <= 0.5 && hidi.iqm.hi >= 0.5 && hidi.iqm.hi <= 1.0 + 1e-12);
     CHECK_NEAR(hidi.reachability.value.estimate, 2.5, 1e-12);
+    CHECK(hidi.subgoal_length.runs == 1 && hidi.subgoal_saturated.runs == 1);   // the one run recording them
+    CHECK_NEAR(hidi.subgoal_length.value.estimate, 4.0, 1e-12);
+    CHECK_NEAR(hidi.subgoal_saturated.value.estimate, 0.4, 1e-12);
     CHECK(hidi.peak_rss_mb.runs == 1);
     CHECK_NEAR(hidi.peak_rss_mb.value.estimate, 2.0, 1e-12);
     CHECK(hidi.published == "1.000 [1.000, 1.000]");
@@ -110,6 +125,9 @@ int main() {
     CHECK_NEAR(hiro.iqm.estimate, 0.2, 1e-12);
     CHECK(hiro.published == "0.779 [0.754, 0.806]");
     CHECK(hiro.decision_ms.runs == 0);
+    CHECK(hiro.subgoal_length.runs == 1);
+    CHECK_NEAR(hiro.subgoal_length.value.estimate, 12.0, 1e-12);
+    CHECK_NEAR(hiro.subgoal_saturated.value.estimate, 0.9, 1e-12);
     CHECK(rep.aggregates.empty());   // one task only
 
     // the default budget is the smallest last evaluation step of the task (2000 here)
@@ -122,10 +140,12 @@ int main() {
     CHECK(contains(md, "| 1.000 [1.000, 1.000] |"));
     CHECK(contains(md, "| Point Maze | hiro | 4000 | 2 | 0 | 0.200 ["));
     CHECK(contains(md, "| Point Maze | hidi | 4 | 2.500 ["));
+    CHECK(contains(md, "| 4.00 [4.00, 4.00] | 0.40 [0.40, 0.40] |"));
     CHECK(contains(md, "--at 4000`"));
     const std::string csv = report_csv(rep);
     CHECK(contains(csv, "\nPoint Maze,hidi,4000,4,1,0.500000,"));
     CHECK(contains(csv, ",\"0.779 [0.754, 0.806]\",5.500000,"));
+    CHECK(contains(csv, ",12.000000,0.900000,"));
 
     // the pictures: one band and one line per method; the subgoal panel has 3 segments
     std::vector<const RunRecord*> all;
