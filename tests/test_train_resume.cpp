@@ -3,7 +3,8 @@
 // checkpoint and resumed; both give the eval.csv of the uninterrupted run (wall_seconds aside)
 // and the same train.csv rows (timing columns aside). The same for a stopped and resumed hidi
 // run whose GP refits, EMA steps and evaluation selection all happen within the test, which also
-// trains the same when it evaluates half as often. Also the run-folder refusals and --help.
+// trains the same when it evaluates half as often, and a wider hidi run resumed with 2 threads
+// equals its 1-thread twin. Also the run-folder refusals and --help.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -91,6 +92,16 @@ int main() {
     CHECK(run(kHidi + "--steps 1500 --out " + hidi_stopped) == 0);
     CHECK(run("bin/train --resume " + hidi_stopped + " --steps 3000") == 0);
     check_same_run(hidi_full, hidi_stopped);
+    // resumed with 2 threads (networks wide enough that the products split over both): the
+    // same rows, since every parallel loop splits work over outputs and never a sum
+    std::string wide = kHidi;
+    for (const char* flag : {"--low-hidden 32", "--high-hidden 32", "--diffusion-hidden 32"})
+        wide.replace(wide.find(flag), std::string(flag).size(), std::string(flag).substr(0, std::string(flag).size() - 2) + "128");
+    const std::string wide_full = dir + "/wide_full", wide_two_threads = dir + "/wide_two_threads";
+    CHECK(run(wide + "--steps 2000 --out " + wide_full) == 0);
+    CHECK(run(wide + "--steps 1000 --out " + wide_two_threads) == 0);
+    CHECK(run("bin/train --resume " + wide_two_threads + " --steps 2000 --threads 2") == 0);
+    check_same_run(wide_full, wide_two_threads);
     const std::string hidi_train = read_file(hidi_full + "/train.csv");
     CHECK(column_sum(hidi_train, "high_gp_fits") == 5);   // at 1000, 1500, ..., 3000
     CHECK(column_sum(hidi_train, "high_gp_fit_failures") == 0);
