@@ -24,6 +24,7 @@
 #include "rl/trainer.h"
 #include "tests/alloc_counter.h"
 #include "tests/check.h"
+#include "tests/exported_policy.h"
 
 namespace {
 
@@ -164,22 +165,13 @@ void check_controller_alone(Trainer* trainer, HidiPolicy* p) {
     }
 }
 
-void load(const Trainer& trainer, LoadedPolicy* out) {
-    TensorFileWriter writer;
-    write_policy(trainer, &writer);
-    const std::vector<uint8_t> bytes = writer.serialize();
-    std::string error;
-    if (!out->load(bytes.data(), bytes.size(), &error)) std::fprintf(stderr, "%s\n", error.c_str());
-    CHECK(out->get() != nullptr);
-}
-
 // the policy's actions over the same inputs equal the reference bit for bit, for two seeds
 void check_same_actions(const std::string& method, const std::string& task, bool with_gp) {
     TrainConfig config = small_config(method, task);
     Trainer trainer(config);
     if (with_gp) fit_gp(&trainer);
     LoadedPolicy loaded;
-    load(trainer, &loaded);
+    load_exported_policy(trainer, &loaded);
     const HrlShape& shape = trainer.shape();
     HidiPolicy* p = loaded.get();
     CHECK(hidi_policy_obs_dim(p) == shape.state_dim);

@@ -14,9 +14,9 @@
 
 #include "diffusion/loaded_policy.h"
 #include "env/task.h"
-#include "rl/policy_export.h"
 #include "rl/trainer.h"
 #include "tests/check.h"
+#include "tests/exported_policy.h"
 
 namespace {
 
@@ -34,14 +34,9 @@ TrainConfig small_config(const std::string& method) {
 
 // evaluate's figures from the exported policy on a task of its own
 EvalResult recompute(const Trainer& trainer, int64_t index) {
-    TensorFileWriter writer;
-    write_policy(trainer, &writer);
-    const std::vector<uint8_t> bytes = writer.serialize();
     LoadedPolicy loaded;
-    std::string error;
-    if (!loaded.load(bytes.data(), bytes.size(), &error)) std::fprintf(stderr, "%s\n", error.c_str());
+    load_exported_policy(trainer, &loaded);
     HidiPolicy* p = loaded.get();
-    CHECK(p != nullptr);
 
     const HrlShape& shape = trainer.shape();
     const int G = shape.subgoal_dim, c = shape.c;
