@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -19,8 +20,10 @@
 
 namespace {
 
-constexpr int64_t kCheckpointFormat = 7;   // 4: the actor loss's terms in trainer/sums; 5: the acting ones;
-                                           // 6: the decisions' saturation; 7: eval.csv's subgoal columns
+// 4: the actor loss's terms in trainer/sums; 5: the acting ones; 6: the decisions' saturation;
+// 7: eval.csv's subgoal columns. A resume also compares each CSV's header with this build's, so
+// a change of columns alone needs no new format.
+constexpr int64_t kCheckpointFormat = 7;
 
 // the CSV files of a run folder, in the order of the Trainer's csv_ array
 struct CsvSpec {
@@ -65,6 +68,14 @@ FILE* open_csv(const std::string& path, const char* mode) {
     FILE* f = std::fopen(path.c_str(), mode);
     if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
     return f;
+}
+
+// the first line of a file without its newline, empty if absent or unreadable
+std::string first_line(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    return line;
 }
 
 // the byte length of a file, -1 if absent
@@ -192,10 +203,15 @@ void Trainer::resume(const std::string& folder) {
     if (!controller_->td3().load(f, "low", &error) || !manager_->load(f, "high", &error) ||
         !low_buffer_->load(f, "replay/low", &error) || !high_buffer_->load(f, "replay/high", &error))
         fail(error);
-    // drop CSV rows written after the checkpoint, then append
     for (int i = 0; i < kCsvCount; ++i) {
         const std::string csv = folder + "/" + kCsv[i].name;
         if (file_size(csv) < csv_bytes[i]) fail(csv + " is shorter than when the checkpoint was written");
+        if (first_line(csv) != kCsv[i].header)
+            fail(csv + " has other columns than this build writes (resume it with the bin/train that wrote it)");
+    }
+    // drop CSV rows written after the checkpoint, then append
+    for (int i = 0; i < kCsvCount; ++i) {
+        const std::string csv = folder + "/" + kCsv[i].name;
         if (truncate(csv.c_str(), csv_bytes[i]) != 0)
             throw std::runtime_error(csv + ": cannot truncate to the checkpoint's rows: " + std::strerror(errno));
         csv_[i] = open_csv(csv, "a");

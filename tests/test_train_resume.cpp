@@ -4,7 +4,8 @@
 // and the same train.csv rows (timing columns aside). The same for a stopped and resumed hidi
 // run whose GP refits, EMA steps and evaluation selection all happen within the test, which also
 // trains the same when it evaluates half as often, and a wider hidi run resumed with 2 threads
-// equals its 1-thread twin. Also the run-folder refusals and --help.
+// equals its 1-thread twin. Also the run-folder refusals (a CSV with other columns among them)
+// and --help.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -123,6 +124,16 @@ int main() {
     }
     CHECK(run("bin/train --resume " + stopped + " --steps 4000") == 2);
     CHECK(run(kBase + "--steps 1000 --force --out " + stopped) == 0);
+    // an eval.csv whose header names other columns (a longer one, so only the header tells):
+    // refused, and no CSV is touched
+    {
+        std::string eval = read_file(killed + "/eval.csv");
+        eval.insert(eval.find('\n'), ",another_column");
+        std::ofstream(killed + "/eval.csv", std::ios::binary) << eval;
+        const std::string train = read_file(killed + "/train.csv");
+        CHECK(run("bin/train --resume " + killed + " --steps 4000") == 2);
+        CHECK(read_file(killed + "/eval.csv") == eval && read_file(killed + "/train.csv") == train);
+    }
     CHECK(run("bin/train --steps 0") == 2);
     CHECK(run("bin/train --no-such-flag 1") == 2);
     CHECK(run("bin/train --env NoSuchTask") == 2);
