@@ -17,7 +17,7 @@
 //
 // A one-column product (n = 1) runs vectorised over the rows of C, each element computed as above.
 //
-// The overloads with a GemmEpilogue also add a bias and apply a ReLU or a gate to each element
+// The overloads with a GemmEpilogue also add a bias and apply a ReLU, a gate or a scale to each element
 // in registers, before it is stored, instead of separate passes over C; an element gets the bits
 // it would get from the plain product into a C holding the bias (accumulate = true), followed by
 // the elementwise pass:
@@ -27,6 +27,8 @@
 //   GemmEpilogue relu_backward{nullptr, nullptr, false, h_t, ld};
 //   gemm_tn(in, B, out, W, in, dz_t, ld, dx_t, ld, false, relu_backward);
 //       // dx_t = W^T dz_t where h_t > 0, else 0
+//   GemmEpilogue slope_backward; slope_backward.scale = d_t; slope_backward.ld_scale = ld;
+//   gemm_tn(in, B, out, W, in, dz_t, ld, dx_t, ld, false, slope_backward);   // dx_t = (W^T dz_t) * d_t
 #pragma once
 
 // the largest k block: a product with k <= this sums each element in one chain from zero (so a
@@ -34,13 +36,15 @@
 // this many terms, the blocks added in order
 constexpr int kGemmKBlockMax = 320;
 
-// a bias (accumulate must then be false), then a ReLU or a gate; null / false: not applied
+// a bias (accumulate must then be false), then a ReLU, a gate or a scale; null / false: not applied
 struct GemmEpilogue {
     const float* row_bias = nullptr;   // (m) C(i, j) = row_bias[i] + product
     const float* col_bias = nullptr;   // (n) C(i, j) = col_bias[j] + product
     bool relu = false;                 // then C(i, j) = C(i, j) > 0 ? C(i, j) : 0
     const float* gate = nullptr;       // (m x ld_gate) then C(i, j) = gate(i, j) > 0 ? C(i, j) : 0
     int ld_gate = 0;
+    const float* scale = nullptr;      // (m x ld_scale) then C(i, j) = C(i, j) * scale(i, j)
+    int ld_scale = 0;
 };
 
 void gemm_nn(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,

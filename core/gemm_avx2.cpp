@@ -23,6 +23,8 @@ inline __m256 finish(const TileEpilogue& ep, int r, int v, __m256i mask, __m256 
         const __m256 gate = _mm256_maskload_ps(ep.gate + size_t(r) * ep.ld_gate + 8 * v, mask);
         out = _mm256_and_ps(_mm256_cmp_ps(gate, _mm256_setzero_ps(), _CMP_GT_OQ), out);
     }
+    if (ep.scale)
+        out = _mm256_mul_ps(out, _mm256_maskload_ps(ep.scale + size_t(r) * ep.ld_scale + 8 * v, mask));
     return out;
 }
 

@@ -24,6 +24,8 @@ inline __m512 finish(const TileEpilogue& ep, int r, int v, __mmask16 mask, __m51
         const __m512 gate = _mm512_maskz_loadu_ps(mask, ep.gate + size_t(r) * ep.ld_gate + 16 * v);
         out = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(gate, _mm512_setzero_ps(), _CMP_GT_OQ), out);
     }
+    if (ep.scale)
+        out = _mm512_mul_ps(out, _mm512_maskz_loadu_ps(mask, ep.scale + size_t(r) * ep.ld_scale + 16 * v));
     return out;
 }
 

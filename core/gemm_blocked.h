@@ -28,7 +28,7 @@
 //     (n = 1, B(p, 0) = b[p * b_rs]) for mr <= Kernel::MV rows, vectorised over the rows, each
 //     element computed as run computes it.
 // Epilogue (GemmArgs::epilogue): the kernel finishes each element before storing it: the bias
-// is added to the first k block's sum (stored, not accumulated), the ReLU or gate applied to the
+// is added to the first k block's sum (stored, not accumulated), the ReLU, gate or scale applied to the
 // last block's, so every element gets bias + block 1 + block 2 ... as when C is preset to the
 // bias, then the elementwise function, as a separate pass would.
 #pragma once
@@ -46,6 +46,8 @@ struct TileEpilogue {
     bool relu;               // out = out > 0 ? out : 0
     const float* gate;       // (mr x ld_gate) out = gate(r, j) > 0 ? out : 0, or null
     int ld_gate;
+    const float* scale;      // (mr x ld_scale) out = out * scale(r, j), or null
+    int ld_scale;
 };
 
 constexpr int kKcMax = kGemmKBlockMax;   // a (kc x 32) float panel of B stays in a 48 KiB L1
@@ -58,7 +60,8 @@ struct TileGrid {
 };
 
 // the epilogue of the kernel call on C rows [i0, ...) x columns [j0, ...) for one k block: the
-// bias after the first block, the ReLU or gate after the last; false when there is nothing to do
+// bias after the first block, the ReLU, gate or scale after the last; false when there is nothing
+// to do
 bool tile_epilogue(const GemmArgs& g, int i0, int j0, bool first, bool last, TileEpilogue* out) {
     if (!g.epilogue) return false;
     const GemmEpilogue& e = *g.epilogue;
@@ -67,7 +70,9 @@ bool tile_epilogue(const GemmArgs& g, int i0, int j0, bool first, bool last, Til
     out->relu = last && e.relu;
     out->gate = last && e.gate ? e.gate + size_t(i0) * e.ld_gate + j0 : nullptr;
     out->ld_gate = e.ld_gate;
-    return out->row_bias || out->col_bias || out->relu || out->gate;
+    out->scale = last && e.scale ? e.scale + size_t(i0) * e.ld_scale + j0 : nullptr;
+    out->ld_scale = e.ld_scale;
+    return out->row_bias || out->col_bias || out->relu || out->gate || out->scale;
 }
 
 // the epilogue on C rows [i0, i0 + mr) x columns [j0, j0 + nr) as stored (plain loops, for the
@@ -83,6 +88,7 @@ void finish_stored(const GemmArgs& g, int i0, int mr, int j0, int nr, bool first
             if (ep.col_bias) v = ep.col_bias[j] + v;
             if (ep.relu) v = v > 0.0f ? v : 0.0f;
             if (ep.gate) v = ep.gate[size_t(r) * ep.ld_gate + j] > 0.0f ? v : 0.0f;
+            if (ep.scale) v = v * ep.scale[size_t(r) * ep.ld_scale + j];
             c[j] = v;
         }
     }

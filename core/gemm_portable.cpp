@@ -31,6 +31,7 @@ struct PortableKernel {
                     if (ep->col_bias) out = ep->col_bias[j] + out;
                     if (ep->relu) out = out > 0.0f ? out : 0.0f;
                     if (ep->gate) out = ep->gate[size_t(r) * ep->ld_gate + j] > 0.0f ? out : 0.0f;
+                    if (ep->scale) out = out * ep->scale[size_t(r) * ep->ld_scale + j];
                 }
                 c[r * ldc + j] = out;
             }

@@ -77,7 +77,7 @@ const char* activation_name(Activation a) {
     return "unknown";
 }
 
-bool activation_needs_input(Activation a) { return a == Activation::mish; }
+bool activation_keeps_slope(Activation a) { return a == Activation::mish; }
 
 void activation_forward(Activation a, const float* x, float* y, int n) {
     switch (a) {
@@ -90,7 +90,14 @@ void activation_forward(Activation a, const float* x, float* y, int n) {
     }
 }
 
-void activation_backward(Activation a, const float* x, const float* y, const float* dy,
+void activation_forward_keep_slope(Activation a, float* x, float* y, int n) {
+    if (activation_keeps_slope(a))
+        mish_forward_slope(x, y, x, n);
+    else
+        activation_forward(a, x, y, n);
+}
+
+void activation_backward(Activation a, const float* slope, const float* y, const float* dy,
                          float* dx, int n) {
     switch (a) {
         case Activation::none:
@@ -98,7 +105,7 @@ void activation_backward(Activation a, const float* x, const float* y, const flo
             break;
         case Activation::relu: relu_backward(y, dy, dx, n); break;
         case Activation::tanh: tanh_backward(y, dy, dx, n); break;
-        case Activation::mish: mish_backward(x, dy, dx, n); break;
+        case Activation::mish: mish_backward(slope, dy, dx, n); break;
     }
 }
 
@@ -140,39 +147,57 @@ void tanh_backward(const float* y, const float* dy, float* dx, int n) {
     for (int i = 0; i < n; ++i) dx[i] = dy[i] * (1.0f - y[i] * y[i]);
 }
 
-VECTOR_CLONES void mish_forward(const float* x, float* y, int n) {
-    // per block: clamp x to [kMishLow, kMishThreshold], then y = x t with t = tanh(softplus)
-    // at the clamped x; above the threshold t is exactly 1, so y = x there, and below kMishLow
-    // y = kMishLow t, within 1e-35 of 0
+namespace {
+
+// Mish at a clamped input c: y = x t with t = tanh(softplus(c)) = w / (w + 2), w = e (e + 2),
+// e = e^c; and Mish'(c) = t + c sigmoid(c) (1 - t^2) with sigmoid = e / (1 + e) and
+// 1 - t^2 = 4 (e + 1)^2 / (w + 2)^2, so Mish'(c) = t + c 4 e (e + 1) / (w + 2)^2. One
+// exponential and one division give both; above the threshold t and the slope are exactly 1.
+struct MishAt {
+    float t;
+    float slope;
+};
+INLINE_KERNEL MishAt mish_at(float c) {
+    const float e = exp_bounded(c);
+    const float w = e * (e + 2.0f);
+    const float inv = 1.0f / (w + 2.0f);
+    const float t = w * inv;
+    return {t, t + c * (4.0f * e * (e + 1.0f)) * (inv * inv)};
+}
+
+// per block: clamp x to [kMishLow, kMishThreshold], then t (and the slope) at the clamped x,
+// then y = x t (y = x above the threshold; below kMishLow y = kMishLow t, within 1e-35 of 0),
+// then the slopes in a loop of their own, so slope may be x
+template <bool kKeepSlope>
+INLINE_KERNEL void mish_blocks(const float* x, float* y, float* slope, int n) {
     float c[kStagedBlock];   // (block) clamped inputs
+    float t[kStagedBlock];   // (block) tanh(softplus) there
+    float d[kStagedBlock];   // (block) Mish' there (kept only with kKeepSlope)
     for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
         const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
         mish_clamp(x + i0, c, len);
         for (int j = 0; j < len; ++j) {
-            const float v = x[i0 + j];
-            const float e = exp_bounded(c[j]);
-            const float w = e * (e + 2.0f);
-            const float t = w / (w + 2.0f);
-            y[i0 + j] = (v < c[j] ? c[j] : v) * t;
+            const MishAt m = mish_at(c[j]);
+            t[j] = m.t;
+            if (kKeepSlope) d[j] = m.slope;
         }
+        for (int j = 0; j < len; ++j) {
+            const float v = x[i0 + j];
+            y[i0 + j] = (v < c[j] ? c[j] : v) * t[j];
+        }
+        if (kKeepSlope)
+            for (int j = 0; j < len; ++j) slope[i0 + j] = d[j];
     }
 }
 
-VECTOR_CLONES void mish_backward(const float* x, const float* dy, float* dx, int n) {
-    // Mish'(x) = t + x sigmoid(x) (1 - t^2) with t = w / (w + 2), sigmoid = e / (1 + e) and
-    // 1 - t^2 = 4 (e + 1)^2 / (w + 2)^2, so Mish'(x) = t + x 4 e (e + 1) / (w + 2)^2 (one
-    // division); evaluated at the clamped x, the slope is exactly 1 above the threshold
-    float c[kStagedBlock];   // (block) clamped inputs
-    for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
-        const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
-        mish_clamp(x + i0, c, len);
-        for (int j = 0; j < len; ++j) {
-            const float e = exp_bounded(c[j]);
-            const float w = e * (e + 2.0f);
-            const float inv = 1.0f / (w + 2.0f);
-            const float t = w * inv;
-            const float slope = t + c[j] * (4.0f * e * (e + 1.0f)) * (inv * inv);
-            dx[i0 + j] = dy[i0 + j] * slope;
-        }
-    }
+}  // namespace
+
+VECTOR_CLONES void mish_forward(const float* x, float* y, int n) { mish_blocks<false>(x, y, nullptr, n); }
+
+VECTOR_CLONES void mish_forward_slope(const float* x, float* y, float* slope, int n) {
+    mish_blocks<true>(x, y, slope, n);
+}
+
+void mish_backward(const float* slope, const float* dy, float* dx, int n) {
+    for (int i = 0; i < n; ++i) dx[i] = dy[i] * slope[i];
 }

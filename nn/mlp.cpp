@@ -67,23 +67,30 @@ GemmEpilogue bias_epilogue(const float* bias, Activation act, bool per_row) {
 }
 
 // the epilogue of an input-gradient product below a layer with activation act: the ReLU
-// backward as a gate on that layer's output y (stride ld)
-GemmEpilogue gate_epilogue(Activation act, const float* y, int ld) {
+// backward as a gate on that layer's output y, Mish's as a scale by its kept slope (both with
+// stride ld)
+GemmEpilogue gate_epilogue(Activation act, const float* y, const float* slope, int ld) {
     GemmEpilogue e;
     if (act == Activation::relu) {
         e.gate = y;
         e.ld_gate = ld;
     }
+    if (act == Activation::mish) {
+        e.scale = slope;
+        e.ld_scale = ld;
+    }
     return e;
 }
 
-// whether an activation's forward or backward still needs its own pass after the product
-bool needs_pass(Activation act) { return act != Activation::none && act != Activation::relu; }
+// whether an activation's forward still needs its own pass after the product
+bool forward_needs_pass(Activation act) { return act != Activation::none && act != Activation::relu; }
+// whether its backward below a product still needs its own pass (the others are epilogues)
+bool backward_needs_pass(Activation act) { return act == Activation::tanh; }
 
 }  // namespace
 
-const float* Mlp::pre_activation(const MlpTape* tape, int l) const {
-    return activation_needs_input(activation(l)) ? tape->at(tape->pre_[size_t(l)]) : nullptr;
+const float* Mlp::slope(const MlpTape* tape, int l) const {
+    return activation_keeps_slope(activation(l)) ? tape->at(tape->slope_[size_t(l)]) : nullptr;
 }
 
 const float* Mlp::forward(const float* params, const float* x, int B, MlpTape* tape) const {
@@ -97,17 +104,18 @@ const float* Mlp::forward(const float* params, const float* x, int B, MlpTape* t
 const float* Mlp::forward_rows(const float* params, const float* x, int B, MlpTape* tape) const {
     float* input = tape->at(tape->input_);
     std::memcpy(input, x, size_t(B) * size_t(in_dim()) * sizeof(float));
-    // each layer: z (B x out) = x W^T + b (and the ReLU) into the pre-activation (or straight
-    // into the output when the backward needs only the output), then any other activation
+    // each layer: z (B x out) = x W^T + b (and the ReLU) into the slope's place (or straight
+    // into the output when the backward needs only the output), then any other activation,
+    // which for Mish leaves its slope in z
     const float* layer_in = input;
     for (int l = 0; l < layer_count(); ++l) {
         const MlpLayer& layer = layers_[size_t(l)];
         const Activation act = activation(l);
         float* y = tape->out(l);
-        float* z = activation_needs_input(act) ? tape->at(tape->pre_[size_t(l)]) : y;
+        float* z = activation_keeps_slope(act) ? tape->at(tape->slope_[size_t(l)]) : y;
         gemm_nt(B, layer.out, layer.in, layer_in, layer.in, params + layer.weight, layer.in, z,
                 layer.out, false, bias_epilogue(params + layer.bias, act, false));
-        if (needs_pass(act)) activation_forward(act, z, y, B * layer.out);
+        if (forward_needs_pass(act)) activation_forward_keep_slope(act, z, y, B * layer.out);
         layer_in = y;
     }
     return tape->output();
@@ -123,12 +131,12 @@ const float* Mlp::forward_columns(const float* params, const float* x, int B, Ml
         const MlpLayer& layer = layers_[size_t(l)];
         const Activation act = activation(l);
         float* y = tape->out(l);
-        float* z = activation_needs_input(act) ? tape->at(tape->pre_[size_t(l)]) : y;
+        float* z = activation_keeps_slope(act) ? tape->at(tape->slope_[size_t(l)]) : y;
         gemm_nn(layer.out, B, layer.in, params + layer.weight, layer.in, layer_in, ld, z, ld, false,
                 bias_epilogue(params + layer.bias, act, true));
-        if (needs_pass(act))
+        if (forward_needs_pass(act))
             for (int o = 0; o < layer.out; ++o)
-                activation_forward(act, z + size_t(o) * ld, y + size_t(o) * ld, B);
+                activation_forward_keep_slope(act, z + size_t(o) * ld, y + size_t(o) * ld, B);
         layer_in = y;
     }
     float* output = tape->at(tape->output_);
@@ -154,14 +162,15 @@ void Mlp::backward_rows(const float* params, float* grads, MlpTape* tape, const 
     const float* ones = tape->at(tape->ones_);
     // the gradient flows down through the two scratch buffers (B x width): the output
     // activation's backward turns dy into d(pre-activation); below, each input-gradient product
-    // applies the ReLU backward in its epilogue (other activations in a pass after it)
+    // applies the ReLU and Mish backward in its epilogue (tanh's in a pass after it, from its
+    // output alone)
     float* cur = tape->at(tape->grad_a_);
     float* next = tape->at(tape->grad_b_);
     const float* grad_pre = dy;
     const int top = layer_count() - 1;
     if (activation(top) != Activation::none) {
         const Activation act = activation(top);
-        activation_backward(act, pre_activation(tape, top), tape->out(top), dy, cur, B * out_dim());
+        activation_backward(act, slope(tape, top), tape->out(top), dy, cur, B * out_dim());
         grad_pre = cur;
     }
     for (int l = top; l >= 0; --l) {
@@ -179,10 +188,9 @@ void Mlp::backward_rows(const float* params, float* grads, MlpTape* tape, const 
             // d(pre-activation) of the layer below (B x in) = dz W, through its activation
             const Activation below = activation(l - 1);
             gemm_nn(B, layer.in, layer.out, grad_pre, layer.out, W, layer.in, next, layer.in, false,
-                    gate_epilogue(below, layer_in, layer.in));
-            if (needs_pass(below))
-                activation_backward(below, pre_activation(tape, l - 1), layer_in, next, next,
-                                    B * layer.in);
+                    gate_epilogue(below, layer_in, slope(tape, l - 1), layer.in));
+            if (backward_needs_pass(below))
+                activation_backward(below, nullptr, layer_in, next, next, B * layer.in);
             grad_pre = next;
             float* swap = cur;
             cur = next;
@@ -205,11 +213,11 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
     transpose(dy, out_dim(), B, out_dim(), cur, ld);
     if (activation(top) != Activation::none) {
         const Activation act = activation(top);
-        const float* pre = pre_activation(tape, top);
+        const float* d = slope(tape, top);
         const float* y = tape->out(top);
         for (int o = 0; o < out_dim(); ++o) {
             const size_t row = size_t(o) * ld;
-            activation_backward(act, pre ? pre + row : nullptr, y + row, cur + row, cur + row, B);
+            activation_backward(act, d ? d + row : nullptr, y + row, cur + row, cur + row, B);
         }
     }
     for (int l = top; l >= 0; --l) {
@@ -229,15 +237,12 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
                 // d(pre-activation)^T of the layer below (in x B) = W^T dz^T, through its activation
                 const Activation below = activation(l - 1);
                 gemm_tn(layer.in, B, layer.out, W, layer.in, cur, ld, next, ld, false,
-                        gate_epilogue(below, layer_in, ld));
-                if (needs_pass(below)) {
-                    const float* pre = pre_activation(tape, l - 1);
+                        gate_epilogue(below, layer_in, slope(tape, l - 1), ld));
+                if (backward_needs_pass(below))
                     for (int i = 0; i < layer.in; ++i) {
                         const size_t row = size_t(i) * ld;
-                        activation_backward(below, pre ? pre + row : nullptr, layer_in + row,
-                                            next + row, next + row, B);
+                        activation_backward(below, nullptr, layer_in + row, next + row, next + row, B);
                     }
-                }
             } else if (dx) {
                 // the chosen input columns: rows [dx_begin, dx_end) of dx^T, then row-major
                 const int cols = dx_end - dx_begin;
@@ -275,7 +280,7 @@ MlpTape::MlpTape(const Mlp& net, int max_batch, int columns_from)
     input_ = place(net.in_dim());
     for (int l = 0; l < net.layer_count(); ++l) {
         out_.push_back(place(net.layer(l).out));
-        pre_.push_back(activation_needs_input(net.activation(l)) ? place(net.layer(l).out) : 0);
+        slope_.push_back(activation_keeps_slope(net.activation(l)) ? place(net.layer(l).out) : 0);
     }
     output_ = place(net.out_dim());
     ones_ = place(1);

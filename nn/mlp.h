@@ -96,8 +96,8 @@ public:
                   const MlpBackwardOptions& options = {}) const;
 
 private:
-    // layer l's pre-activation on the tape when its activation's backward needs it, else null
-    const float* pre_activation(const MlpTape* tape, int l) const;
+    // layer l's activation slope on the tape when its backward needs it (Mish), else null
+    const float* slope(const MlpTape* tape, int l) const;
     const float* forward_rows(const float* params, const float* x, int B, MlpTape* tape) const;
     const float* forward_columns(const float* params, const float* x, int B, MlpTape* tape) const;
     void backward_rows(const float* params, float* grads, MlpTape* tape, const float* dy, float* dx,
@@ -147,8 +147,9 @@ private:
     CacheAlignedFloats buffer_;
     size_t input_ = 0;             // copy of the input (width in)
     std::vector<size_t> out_;      // per layer: output after activation (width out_l)
-    std::vector<size_t> pre_;      // per layer: pre-activation (width out_l), kept only when the
-                                   // activation's backward needs it (Mish)
+    std::vector<size_t> slope_;    // per layer (width out_l): the pre-activation, then the
+                                   // activation's slope there; only when its backward needs it
+                                   // (Mish)
     size_t output_ = 0;            // (max_batch x out) the output of a feature-major forward,
                                    // row-major
     size_t ones_ = 0;              // (max_batch) ones: bias gradients as products

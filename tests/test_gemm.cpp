@@ -2,7 +2,7 @@
 // with padded leading dimensions and accumulation. Within a family every element must come out
 // with the same bits however the product is cut: a block of rows and columns computed alone
 // (m = 1, 2, 13 or 128, any n, any offset, padded or not) equals the same block of the whole
-// product, and 1 and 2 threads agree. The epilogues (bias, ReLU, gate) give the bits of the
+// product, and 1 and 2 threads agree. The epilogues (bias, ReLU, gate, scale) give the bits of the
 // plain product followed by the elementwise pass.
 #include "core/gemm.h"
 #include "core/rng.h"
@@ -150,8 +150,8 @@ GemmEpilogueFn with_epilogue(const Form& f) {
 }
 
 // the epilogues against the plain product of the same family followed by the elementwise
-// passes, bit for bit: row bias + ReLU, column bias, gate (written and accumulated); padding
-// columns untouched. Returns the cases checked.
+// passes, bit for bit: row bias + ReLU, column bias, gate and scale (written and accumulated);
+// padding columns untouched. Returns the cases checked.
 int check_epilogues(const Form& f, int m, int n, int k, Rng& rng) {
     const int a_rows = f.a_transposed ? k : m, a_cols = f.a_transposed ? m : k;
     const int b_rows = f.b_transposed ? n : k, b_cols = f.b_transposed ? k : n;
@@ -192,19 +192,23 @@ int check_epilogues(const Form& f, int m, int n, int k, Rng& rng) {
         fast(m, n, k, A.data(), lda, B.data(), ldb, got.data(), ldc, false, e);
         same(got, want);
     }
-    // gate, written and accumulated
-    for (const bool accumulate : {false, true}) {
-        std::vector<float> want = C0, got = C0;
-        f.fast(m, n, k, A.data(), lda, B.data(), ldb, want.data(), ldc, accumulate);
-        for (int i = 0; i < m; ++i)
-            for (int j = 0; j < n; ++j)
-                if (!(gate[size_t(i) * ldg + j] > 0.0f)) want[size_t(i) * ldc + j] = 0.0f;
-        GemmEpilogue e;
-        e.gate = gate.data();
-        e.ld_gate = ldg;
-        fast(m, n, k, A.data(), lda, B.data(), ldb, got.data(), ldc, accumulate, e);
-        same(got, want);
-    }
+    // gate and scale (by the same array), written and accumulated
+    for (const bool scale : {false, true})
+        for (const bool accumulate : {false, true}) {
+            std::vector<float> want = C0, got = C0;
+            f.fast(m, n, k, A.data(), lda, B.data(), ldb, want.data(), ldc, accumulate);
+            for (int i = 0; i < m; ++i)
+                for (int j = 0; j < n; ++j) {
+                    float& v = want[size_t(i) * ldc + j];
+                    const float g = gate[size_t(i) * ldg + j];
+                    v = scale ? v * g : g > 0.0f ? v : 0.0f;
+                }
+            GemmEpilogue e;
+            (scale ? e.scale : e.gate) = gate.data();
+            (scale ? e.ld_scale : e.ld_gate) = ldg;
+            fast(m, n, k, A.data(), lda, B.data(), ldb, got.data(), ldc, accumulate, e);
+            same(got, want);
+        }
     return cases;
 }
 

@@ -64,10 +64,19 @@ int main() {
         for (int i = 0; i < n; ++i)
             CHECK(inplace[i] == y[i] || (std::isnan(y[i]) && std::isnan(inplace[i])));
 
+        // the forward that keeps the slope gives the same outputs, and leaves x alone unless
+        // the backward needs the slope
+        std::vector<float> slope = x, y_kept(x.size());
+        activation_forward_keep_slope(a, slope.data(), y_kept.data(), n);
+        for (int i = 0; i < n; ++i) {
+            CHECK(y_kept[i] == y[i] || (std::isnan(y[i]) && std::isnan(y_kept[i])));
+            if (!activation_keeps_slope(a)) CHECK(slope[i] == x[i] || std::isnan(x[i]));
+        }
+
         // backward: dx = dy f'(x) against central differences away from the kinks (ReLU at 0,
         // Mish's threshold at 20), where f'' is bounded: the difference is good to ~1e-9
         std::vector<float> dx(x.size());
-        activation_backward(a, x.data(), y.data(), dy.data(), dx.data(), n);
+        activation_backward(a, slope.data(), y.data(), dy.data(), dx.data(), n);
         for (int i = 0; i < n; ++i) {
             const double z = x[i];
             if (std::fabs(z) > 1e4 || std::fabs(z) < 1e-4 || std::fabs(z - 20.0) < 1e-3) continue;
@@ -76,7 +85,7 @@ int main() {
         }
         // in place (dx = dy) gives the same bits
         std::vector<float> g = dy;
-        activation_backward(a, x.data(), y.data(), g.data(), g.data(), n);
+        activation_backward(a, slope.data(), y.data(), g.data(), g.data(), n);
         for (int i = 0; i < n; ++i) CHECK(g[i] == dx[i]);
     }
 
@@ -87,8 +96,9 @@ int main() {
         relu_forward(z, y, 1);
         relu_backward(y, ones, d, 1);
         CHECK(y[0] == 0.0f && d[0] == 0.0f);   // torch: ReLU'(0) = 0
-        mish_forward(z, y, 6);
-        mish_backward(z, ones, d, 6);
+        float s[6];
+        mish_forward_slope(z, y, s, 6);
+        mish_backward(s, ones, d, 6);
         CHECK(y[0] == 0.0f);
         for (int i = 1; i < 4; ++i) CHECK(y[i] == z[i] && d[i] == 1.0f);
         for (int i = 4; i < 6; ++i)
@@ -115,11 +125,11 @@ int main() {
             CHECK(t[1] == -t[0]);
         }
     }
-    // names and which backward needs the input
+    // names and which backward needs the slope
     CHECK(std::string(activation_name(Activation::mish)) == "mish");
     CHECK(std::string(activation_name(Activation::relu)) == "relu");
-    CHECK(activation_needs_input(Activation::mish));
-    CHECK(!activation_needs_input(Activation::relu) && !activation_needs_input(Activation::tanh));
+    CHECK(activation_keeps_slope(Activation::mish));
+    CHECK(!activation_keeps_slope(Activation::relu) && !activation_keeps_slope(Activation::tanh));
     std::printf("nn activation ok\n");
     return 0;
 }
