@@ -43,6 +43,9 @@ void kernel_avx512(int nr, int kc, const float* a, int lda, const float* b, int 
     for (int r = 0; r < MR; ++r)
         #pragma GCC unroll 4
         for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_setzero_ps();
+    // two k steps per loop iteration (measured: 4-7% on the rows-layout products, nothing on
+    // the columns layout; four steps are slower)
+    #pragma GCC unroll 2
     for (int p = 0; p < kc; ++p) {
         // columns of A: each p reads MR floats from a new row of the stored A, a line or two the
         // hardware prefetchers do not fetch ahead; ask for both ends of row p + 4 (measured
