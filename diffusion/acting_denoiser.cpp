@@ -17,7 +17,7 @@ ActingDenoiser::ActingDenoiser(const Denoiser& net, int max_batch, DenoiserWeigh
 }
 
 void ActingDenoiser::set_params(const float* params) {
-    const float* t_emb = net_.time_mlp().forward(params, sinusoids_.data(), net_.config().steps, &time_tape_);
+    const float* t_emb = net_.time_mlp().infer(params, sinusoids_.data(), net_.config().steps, &time_tape_);
     std::memcpy(t_emb_.data(), t_emb, t_emb_.size() * sizeof(float));
     if (weights_ == DenoiserWeights::packed)
         packed_trunk_.pack(params);
@@ -38,5 +38,5 @@ const float* ActingDenoiser::forward(const float* x, int step, const float* cond
     }
     if (weights_ == DenoiserWeights::packed) return packed_trunk_.forward(input_.data(), B);
     assert(params_);
-    return net_.trunk().forward(params_, input_.data(), B, &trunk_tape_);
+    return net_.trunk().infer(params_, input_.data(), B, &trunk_tape_);
 }

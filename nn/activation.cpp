@@ -165,25 +165,21 @@ INLINE_KERNEL MishAt mish_at(float c) {
     return {t, t + c * (4.0f * e * (e + 1.0f)) * (inv * inv)};
 }
 
-// per block: clamp x to [kMishLow, kMishThreshold], then t (and the slope) at the clamped x,
-// then y = x t (y = x above the threshold; below kMishLow y = kMishLow t, within 1e-35 of 0),
-// then the slopes in a loop of their own, so slope may be x
+// per block: clamp x to [kMishLow, kMishThreshold], then y = x t with t at the clamped x (y = x
+// above the threshold; below kMishLow y = kMishLow t, within 1e-35 of 0); with kKeepSlope the
+// slopes wait in a block of their own until x's block is read, so slope may be x
 template <bool kKeepSlope>
 INLINE_KERNEL void mish_blocks(const float* x, float* y, float* slope, int n) {
     float c[kStagedBlock];   // (block) clamped inputs
-    float t[kStagedBlock];   // (block) tanh(softplus) there
-    float d[kStagedBlock];   // (block) Mish' there (kept only with kKeepSlope)
+    float d[kStagedBlock];   // (block) Mish' there (only with kKeepSlope)
     for (int i0 = 0; i0 < n; i0 += kStagedBlock) {
         const int len = n - i0 < kStagedBlock ? n - i0 : kStagedBlock;
         mish_clamp(x + i0, c, len);
         for (int j = 0; j < len; ++j) {
-            const MishAt m = mish_at(c[j]);
-            t[j] = m.t;
-            if (kKeepSlope) d[j] = m.slope;
-        }
-        for (int j = 0; j < len; ++j) {
             const float v = x[i0 + j];
-            y[i0 + j] = (v < c[j] ? c[j] : v) * t[j];
+            const MishAt m = mish_at(c[j]);
+            y[i0 + j] = (v < c[j] ? c[j] : v) * m.t;
+            if (kKeepSlope) d[j] = m.slope;
         }
         if (kKeepSlope)
             for (int j = 0; j < len; ++j) slope[i0 + j] = d[j];

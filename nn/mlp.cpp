@@ -82,6 +82,14 @@ GemmEpilogue gate_epilogue(Activation act, const float* y, const float* slope, i
     return e;
 }
 
+// y (n) = f(z (n)), z replaced by f'(z) when keep_slopes and the backward needs it
+void activate(Activation act, float* z, float* y, int n, bool keep_slopes) {
+    if (keep_slopes)
+        activation_forward_keep_slope(act, z, y, n);
+    else
+        activation_forward(act, z, y, n);
+}
+
 // whether an activation's forward still needs its own pass after the product
 bool forward_needs_pass(Activation act) { return act != Activation::none && act != Activation::relu; }
 // whether its backward below a product still needs its own pass (the others are epilogues)
@@ -94,14 +102,26 @@ const float* Mlp::slope(const MlpTape* tape, int l) const {
 }
 
 const float* Mlp::forward(const float* params, const float* x, int B, MlpTape* tape) const {
+    return forward_any(params, x, B, tape, true);
+}
+
+const float* Mlp::infer(const float* params, const float* x, int B, MlpTape* tape) const {
+    return forward_any(params, x, B, tape, false);
+}
+
+const float* Mlp::forward_any(const float* params, const float* x, int B, MlpTape* tape,
+                              bool keep_slopes) const {
     assert(tape->in_dim_ == in_dim() && tape->layer_count_ == layer_count());
     assert(B >= 0 && B <= tape->max_batch_);
     tape->batch_ = B;
     tape->columns_ = B >= tape->columns_from_;
-    return tape->columns_ ? forward_columns(params, x, B, tape) : forward_rows(params, x, B, tape);
+    tape->slopes_kept_ = keep_slopes;
+    return tape->columns_ ? forward_columns(params, x, B, tape, keep_slopes)
+                          : forward_rows(params, x, B, tape, keep_slopes);
 }
 
-const float* Mlp::forward_rows(const float* params, const float* x, int B, MlpTape* tape) const {
+const float* Mlp::forward_rows(const float* params, const float* x, int B, MlpTape* tape,
+                               bool keep_slopes) const {
     float* input = tape->at(tape->input_);
     std::memcpy(input, x, size_t(B) * size_t(in_dim()) * sizeof(float));
     // each layer: z (B x out) = x W^T + b (and the ReLU) into the slope's place (or straight
@@ -115,13 +135,14 @@ const float* Mlp::forward_rows(const float* params, const float* x, int B, MlpTa
         float* z = activation_keeps_slope(act) ? tape->at(tape->slope_[size_t(l)]) : y;
         gemm_nt(B, layer.out, layer.in, layer_in, layer.in, params + layer.weight, layer.in, z,
                 layer.out, false, bias_epilogue(params + layer.bias, act, false));
-        if (forward_needs_pass(act)) activation_forward_keep_slope(act, z, y, B * layer.out);
+        if (forward_needs_pass(act)) activate(act, z, y, B * layer.out, keep_slopes);
         layer_in = y;
     }
     return tape->output();
 }
 
-const float* Mlp::forward_columns(const float* params, const float* x, int B, MlpTape* tape) const {
+const float* Mlp::forward_columns(const float* params, const float* x, int B, MlpTape* tape,
+                                  bool keep_slopes) const {
     const int ld = tape->ld_;
     float* input = tape->at(tape->input_);
     transpose(x, in_dim(), B, in_dim(), input, ld);
@@ -136,7 +157,7 @@ const float* Mlp::forward_columns(const float* params, const float* x, int B, Ml
                 bias_epilogue(params + layer.bias, act, true));
         if (forward_needs_pass(act))
             for (int o = 0; o < layer.out; ++o)
-                activation_forward_keep_slope(act, z + size_t(o) * ld, y + size_t(o) * ld, B);
+                activate(act, z + size_t(o) * ld, y + size_t(o) * ld, B, keep_slopes);
         layer_in = y;
     }
     float* output = tape->at(tape->output_);
@@ -147,6 +168,7 @@ const float* Mlp::forward_columns(const float* params, const float* x, int B, Ml
 void Mlp::backward(const float* params, float* grads, MlpTape* tape, const float* dy, float* dx,
                    const MlpBackwardOptions& options) const {
     assert(tape->in_dim_ == in_dim() && tape->layer_count_ == layer_count());
+    assert(tape->slopes_kept_);   // recorded by forward, not infer
     const int dx_end = options.dx_end < 0 ? in_dim() : options.dx_end;
     assert(options.dx_begin >= 0 && options.dx_begin <= dx_end && dx_end <= in_dim());
     const bool overwrite = options.overwrite_grads;

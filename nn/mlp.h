@@ -84,6 +84,9 @@ public:
     // y (B x out) for x (B x in), B <= tape->max_batch(); params is the store's values. x is
     // copied into the tape, which keeps every activation for backward. Returns the tape's output.
     const float* forward(const float* params, const float* x, int B, MlpTape* tape) const;
+    // forward for a tape that will not be backpropagated: the same output, without keeping the
+    // activations' slopes (Mish's costs the forward a few multiplies and a store per element)
+    const float* infer(const float* params, const float* x, int B, MlpTape* tape) const;
 
     // backward of the forward recorded in tape, from dy (B x out):
     //   grads (the store's gradients): parameter gradients added (+=), or written with
@@ -98,8 +101,12 @@ public:
 private:
     // layer l's activation slope on the tape when its backward needs it (Mish), else null
     const float* slope(const MlpTape* tape, int l) const;
-    const float* forward_rows(const float* params, const float* x, int B, MlpTape* tape) const;
-    const float* forward_columns(const float* params, const float* x, int B, MlpTape* tape) const;
+    const float* forward_any(const float* params, const float* x, int B, MlpTape* tape,
+                             bool keep_slopes) const;
+    const float* forward_rows(const float* params, const float* x, int B, MlpTape* tape,
+                              bool keep_slopes) const;
+    const float* forward_columns(const float* params, const float* x, int B, MlpTape* tape,
+                                 bool keep_slopes) const;
     void backward_rows(const float* params, float* grads, MlpTape* tape, const float* dy, float* dx,
                        bool overwrite, int dx_begin, int dx_end) const;
     void backward_columns(const float* params, float* grads, MlpTape* tape, const float* dy,
@@ -140,6 +147,7 @@ private:
                                    // number of cache lines (nn/cache_aligned.h)
     int batch_ = 0;
     bool columns_ = false;
+    bool slopes_kept_ = false;     // whether the last forward can be backpropagated
     int in_dim_ = 0;
     int layer_count_ = 0;
     // every array below at its offset, each starting on a cache line; an array of width w holds

@@ -4,7 +4,7 @@
 // with two tapes (the diffusion case); backward without parameter gradients; accumulation;
 // a full-size 32-300-300-8 network on sampled entries; determinism; the row-major and the
 // feature-major layout against each other, bit for bit, with written gradients and input column
-// ranges.
+// ranges; infer (a forward that keeps no slopes) against forward, bit for bit.
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -94,6 +94,12 @@ void check_layouts(const std::vector<int>& sizes, Activation hidden, Activation 
     const float* y_cols = net.forward(store.values(), x.data(), B, &cols);
     CHECK(!rows.columns() && cols.columns());
     CHECK(same_bits(y_rows, y_cols, size_t(B) * out));
+    // infer (no slopes kept) gives the same bits in both layouts, on tapes of their own
+    {
+        MlpTape infer_rows(net, B + 3, B + 1), infer_cols(net, B + 3, 1);
+        CHECK(same_bits(net.infer(store.values(), x.data(), B, &infer_rows), y_rows, size_t(B) * out));
+        CHECK(same_bits(net.infer(store.values(), x.data(), B, &infer_cols), y_rows, size_t(B) * out));
+    }
 
     const size_t n = size_t(store.size());
     std::vector<float> dx_rows(size_t(B) * in), dx_cols(size_t(B) * in);
