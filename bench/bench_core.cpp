@@ -1,8 +1,9 @@
 // gemm_* benchmarks: the three products of a dense layer at the network's shapes, with the
 // chosen fast kernel, and beside it each other kernel family and the reference loop. Besides
 // the three 128 x 300 x 300 products: a batch-1 denoiser layer, a HIRO-correction chunk, and the
-// forward and input gradient of the 8-output action layer. And fma_peak_<family>: the core's
-// multiply-add ceiling, for each vector family the CPU has, to set the products' rates against.
+// forward and input gradient of the 8-output action layer. And fma_peak_avx512 (on CPUs that
+// have it): the core's multiply-add ceiling, to set the products' rates against (the AVX2
+// kernels' ceiling is half of it: the same two FMA ports, half the lanes).
 #include <memory>
 #include <string>
 #include <vector>
@@ -67,46 +68,29 @@ BenchRun gemm_run(const GemmShape& s, const std::string& kernel) {
 // independent multiply-add chains in registers, enough to cover the FMA latency on both ports;
 // one call is kFmaIterations steps of every chain
 constexpr int kFmaIterations = 100000;
-constexpr int kChainsAvx512 = 24;   // of 32 zmm registers
-constexpr int kChainsAvx2 = 12;     // of 16 ymm registers
+constexpr int kChains = 24;   // of 32 zmm registers
 volatile float fma_sink;
 
 __attribute__((target("avx512f"))) void fma_chains_avx512() {
     const __m512 a = _mm512_set1_ps(0.999999f), b = _mm512_set1_ps(1e-6f);
-    __m512 acc[kChainsAvx512];
+    __m512 acc[kChains];
     #pragma GCC unroll 32
-    for (int i = 0; i < kChainsAvx512; ++i) acc[i] = _mm512_set1_ps(float(i));
+    for (int i = 0; i < kChains; ++i) acc[i] = _mm512_set1_ps(float(i));
     for (int it = 0; it < kFmaIterations; ++it)
         #pragma GCC unroll 32
-        for (int i = 0; i < kChainsAvx512; ++i) acc[i] = _mm512_fmadd_ps(acc[i], a, b);
+        for (int i = 0; i < kChains; ++i) acc[i] = _mm512_fmadd_ps(acc[i], a, b);
     float lanes[16], sum = 0.0f;
-    for (int i = 0; i < kChainsAvx512; ++i) {
+    for (int i = 0; i < kChains; ++i) {
         _mm512_storeu_ps(lanes, acc[i]);
         for (float v : lanes) sum += v;
     }
     fma_sink = sum;
 }
 
-__attribute__((target("avx2,fma"))) void fma_chains_avx2() {
-    const __m256 a = _mm256_set1_ps(0.999999f), b = _mm256_set1_ps(1e-6f);
-    __m256 acc[kChainsAvx2];
-    #pragma GCC unroll 16
-    for (int i = 0; i < kChainsAvx2; ++i) acc[i] = _mm256_set1_ps(float(i));
-    for (int it = 0; it < kFmaIterations; ++it)
-        #pragma GCC unroll 16
-        for (int i = 0; i < kChainsAvx2; ++i) acc[i] = _mm256_fmadd_ps(acc[i], a, b);
-    float lanes[8], sum = 0.0f;
-    for (int i = 0; i < kChainsAvx2; ++i) {
-        _mm256_storeu_ps(lanes, acc[i]);
-        for (float v : lanes) sum += v;
-    }
-    fma_sink = sum;
-}
-
-BenchRun fma_peak_run(void (*chains)(), int chains_count, int lanes) {
+BenchRun fma_peak_avx512() {
     BenchRun run;
-    run.flops = 2.0 * kFmaIterations * chains_count * lanes;
-    run.step = chains;
+    run.flops = 2.0 * kFmaIterations * kChains * 16;
+    run.step = fma_chains_avx512;
     return run;
 }
 #endif
@@ -121,9 +105,6 @@ void add_core_benches(std::vector<Benchmark>& out) {
                 out.push_back({std::string(s.name) + "_" + kernel, [s, kernel] { return gemm_run(s, kernel); }});
     }
 #if defined(__x86_64__) && defined(__GNUC__)
-    if (gemm_kernel_supported("avx512"))
-        out.push_back({"fma_peak_avx512", [] { return fma_peak_run(fma_chains_avx512, kChainsAvx512, 16); }});
-    if (gemm_kernel_supported("avx2"))
-        out.push_back({"fma_peak_avx2", [] { return fma_peak_run(fma_chains_avx2, kChainsAvx2, 8); }});
+    if (gemm_kernel_supported("avx512")) out.push_back({"fma_peak_avx512", fma_peak_avx512});
 #endif
 }
