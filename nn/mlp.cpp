@@ -69,7 +69,7 @@ GemmEpilogue bias_epilogue(const float* bias, Activation act, bool per_row) {
 // the epilogue of an input-gradient product below a layer with activation act: the ReLU
 // backward as a gate on that layer's output y, Mish's as a scale by its kept slope (both with
 // stride ld)
-GemmEpilogue gate_epilogue(Activation act, const float* y, const float* slope, int ld) {
+GemmEpilogue activation_backward_epilogue(Activation act, const float* y, const float* slope, int ld) {
     GemmEpilogue e;
     if (act == Activation::relu) {
         e.gate = y;
@@ -210,7 +210,7 @@ void Mlp::backward_rows(const float* params, float* grads, MlpTape* tape, const 
             // d(pre-activation) of the layer below (B x in) = dz W, through its activation
             const Activation below = activation(l - 1);
             gemm_nn(B, layer.in, layer.out, grad_pre, layer.out, W, layer.in, next, layer.in, false,
-                    gate_epilogue(below, layer_in, slope(tape, l - 1), layer.in));
+                    activation_backward_epilogue(below, layer_in, slope(tape, l - 1), layer.in));
             if (backward_needs_pass(below))
                 activation_backward(below, nullptr, layer_in, next, next, B * layer.in);
             grad_pre = next;
@@ -259,7 +259,7 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
                 // d(pre-activation)^T of the layer below (in x B) = W^T dz^T, through its activation
                 const Activation below = activation(l - 1);
                 gemm_tn(layer.in, B, layer.out, W, layer.in, cur, ld, next, ld, false,
-                        gate_epilogue(below, layer_in, slope(tape, l - 1), ld));
+                        activation_backward_epilogue(below, layer_in, slope(tape, l - 1), ld));
                 if (backward_needs_pass(below))
                     for (int i = 0; i < layer.in; ++i) {
                         const size_t row = size_t(i) * ld;
