@@ -64,18 +64,6 @@ AdamFactors step_factors(const Adam& adam) {
 // below this many parameters a step is not worth a second thread
 constexpr int kTwoThreadsFrom = 1 << 15;
 
-// update(begin, count) over [0, n): in two halves on two threads when they are available and n
-// is large (every element is computed the same way in either case), else at once
-template <class Update>
-void over_parameters(int n, Update&& update) {
-    if (n < kTwoThreadsFrom || !two_threads_available()) {
-        update(0, n);
-        return;
-    }
-    const int half = n / 2 / 16 * 16;   // a multiple of 16 floats: whole vectors on both sides
-    run_two_tasks([&](int task) { task == 0 ? update(0, half) : update(half, n - half); });
-}
-
 }  // namespace
 
 Adam::Adam(int param_count, const AdamConfig& cfg)
@@ -104,13 +92,13 @@ void Adam::update_range(ParamStore* store, int offset, int count, float tau, Par
     float* mo = m.data() + offset;
     float* vo = v.data() + offset;
     if (!target) {
-        over_parameters(count, [&](int i, int n) {
+        run_in_two_parts(count, 16, count >= kTwoThreadsFrom, [&](int i, int n) {
             adam_update(f, g + i, p + i, mo + i, vo + i, n);
         });
         return;
     }
     float* t = target->values() + offset;
-    over_parameters(count, [&](int i, int n) {
+    run_in_two_parts(count, 16, count >= kTwoThreadsFrom, [&](int i, int n) {
         adam_update_polyak(f, g + i, p + i, mo + i, vo + i, 1.0f - tau, tau, t + i, n);
     });
 }

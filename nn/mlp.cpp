@@ -90,6 +90,10 @@ void activate(Activation act, float* z, float* y, int n, bool keep_slopes) {
         activation_forward(act, z, y, n);
 }
 
+// an activation pass over at least this many elements (units x batch) runs on two threads when
+// the caller has them, in two ranges of units (a Mish pass over 300 x 128 takes about 28 us)
+constexpr size_t kActivationTwoThreadsFrom = 1 << 14;
+
 // whether an activation's forward still needs its own pass after the product
 bool forward_needs_pass(Activation act) { return act != Activation::none && act != Activation::relu; }
 // whether its backward below a product still needs its own pass (the others are epilogues)
@@ -156,8 +160,11 @@ const float* Mlp::forward_columns(const float* params, const float* x, int B, Ml
         gemm_nn(layer.out, B, layer.in, params + layer.weight, layer.in, layer_in, ld, z, ld, false,
                 bias_epilogue(params + layer.bias, act, true));
         if (forward_needs_pass(act))
-            for (int o = 0; o < layer.out; ++o)
-                activate(act, z + size_t(o) * ld, y + size_t(o) * ld, B, keep_slopes);
+            run_in_two_parts(layer.out, 1, size_t(layer.out) * size_t(B) >= kActivationTwoThreadsFrom,
+                             [&](int first, int count) {
+                                 for (int o = first; o < first + count; ++o)
+                                     activate(act, z + size_t(o) * ld, y + size_t(o) * ld, B, keep_slopes);
+                             });
         layer_in = y;
     }
     float* output = tape->at(tape->output_);

@@ -6,6 +6,7 @@
 // and results do not depend on the thread count.
 //
 //   run_two_tasks([&](int task) { (task == 0 ? q1 : q2).forward(...); });
+//   run_in_two_parts(n, 16, n >= 32768, [&](int begin, int count) { update(begin, count); });
 //
 // Coarse tasks (a whole network's pass, half of an optimiser's parameters) keep the number of
 // thread wake-ups per training step small, which is what makes a second thread pay on a shared
@@ -43,4 +44,17 @@ void run_two_tasks(Task&& task) {
 #endif
     task(0);
     task(1);
+}
+
+// part(begin, count) over [0, n): as two parts on two threads when worth_two and two threads
+// are available (the first part's length a multiple of granule, e.g. whole vectors), else as
+// part(0, n). Only for work whose every element is computed the same way however [0, n) is cut.
+template <class Part>
+void run_in_two_parts(int n, int granule, bool worth_two, Part&& part) {
+    if (!worth_two || !two_threads_available()) {
+        part(0, n);
+        return;
+    }
+    const int first = n / 2 / granule * granule;
+    run_two_tasks([&](int task) { task == 0 ? part(0, first) : part(first, n - first); });
 }

@@ -4,10 +4,15 @@
 // with two tapes (the diffusion case); backward without parameter gradients; accumulation;
 // a full-size 32-300-300-8 network on sampled entries; determinism; the row-major and the
 // feature-major layout against each other, bit for bit, with written gradients and input column
-// ranges; infer (a forward that keeps no slopes) against forward, bit for bit.
+// ranges, also on two threads; infer (a forward that keeps no slopes) against forward, bit for
+// bit.
 #include <cmath>
 #include <cstring>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "core/rng.h"
 #include "nn/mlp.h"
@@ -232,6 +237,15 @@ int main() {
     check_layouts({5, 8, 8, 8, 3}, Activation::mish, Activation::none, 33, &rng);
     check_layouts({3, 5, 4}, Activation::tanh, Activation::tanh, 16, &rng);
     check_layouts({40, 300, 300, 1}, Activation::relu, Activation::none, 128, &rng);
+#ifdef _OPENMP
+    // on two threads the feature-major layout splits its Mish and tanh passes (256 x 128
+    // elements) over them, by ranges of units; the row-major layout does not
+    const int threads_before = omp_get_max_threads();
+    omp_set_num_threads(2);
+    check_layouts({40, 256, 256, 8}, Activation::mish, Activation::none, 128, &rng);
+    check_layouts({24, 256, 200, 4}, Activation::tanh, Activation::tanh, 128, &rng);
+    omp_set_num_threads(threads_before);
+#endif
     std::printf("nn mlp ok\n");
     return 0;
 }
