@@ -42,7 +42,9 @@ int panel_width(GemmKernel kernel) {
 }
 
 // products below this many multiply-adds run on one thread: forking costs more than it saves
-constexpr double kParallelMinMacs = 2.0e6;
+// (a first layer's 300 x 128 x 40, 1.5e6, is worth splitting: measured 2% on
+// diffusion_sample_b128_n5 and diffusion_actor_update_b128_n5 with 2 threads against 2e6)
+constexpr double kParallelMinMacs = 0.5e6;
 
 int threads_for(int m, int n, int k) {
 #ifdef _OPENMP

@@ -267,14 +267,16 @@ int main() {
         for (const Form& f : kForms)
             for (int k : {1, 5, 16, 300, 700}) blocks += check_blocks(f, k, rng);
 #ifdef _OPENMP
-        // same bits with 1 and 2 threads, on shapes large enough to be split
+        // same bits with 1 and 2 threads, on shapes large enough to be split: by column panels,
+        // and (64 x 32 x 300, one panel) by rows; 300 x 128 x 40 is a first layer's forward
+        const int split_shapes[][3] = {{128, 300, 300}, {300, 300, 300}, {1280, 300, 300}, {300, 128, 40}, {64, 32, 300}};
         for (const Form& f : kForms)
-            for (int m : {128, 300, 1280}) {
+            for (const auto& mnk : split_shapes) {
                 Rng r1(42), r2(42);
                 omp_set_num_threads(1);
-                const std::vector<float> one = check_one(f, m, 300, 300, true, 0, r1);
+                const std::vector<float> one = check_one(f, mnk[0], mnk[1], mnk[2], true, 0, r1);
                 omp_set_num_threads(2);
-                const std::vector<float> two = check_one(f, m, 300, 300, true, 0, r2);
+                const std::vector<float> two = check_one(f, mnk[0], mnk[1], mnk[2], true, 0, r2);
                 CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)) == 0);
                 ++cases;
             }
