@@ -254,11 +254,15 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
         const float* W = params + layer.weight;
         const float* layer_in = l == 0 ? tape->at(tape->input_) : tape->out(l - 1);
         // the layer's parameter gradients and the gradient below it are independent products,
-        // run on two threads when the caller has them
-        auto parameter_gradients = [&] {
-            // dW (out x in) [+]= dz^T (x^T)^T;  db (out x 1) [+]= dz^T 1
+        // run on two threads when the caller has them: the weight gradient (with the packing of
+        // its transposed operand) on one, the input and bias gradients on the other
+        auto weight_gradient = [&] {
+            // dW (out x in) [+]= dz^T (x^T)^T
             gemm_nt(layer.out, layer.in, B, cur, ld, layer_in, ld, grads + layer.weight, layer.in,
                     !overwrite);
+        };
+        auto bias_gradient = [&] {
+            // db (out x 1) [+]= dz^T 1
             gemm_nn(layer.out, 1, B, cur, ld, ones, 1, grads + layer.bias, 1, !overwrite);
         };
         auto input_gradient = [&] {
@@ -281,11 +285,15 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
         };
         if (grads && (l > 0 || dx)) {
             run_two_tasks([&](int task) {
-                if (task == 0) parameter_gradients();
-                else input_gradient();
+                if (task == 0) {
+                    weight_gradient();
+                } else {
+                    input_gradient();
+                    bias_gradient();
+                }
             });
         } else {
-            if (grads) parameter_gradients();
+            if (grads) weight_gradient(), bias_gradient();
             input_gradient();
         }
         float* swap = cur;
