@@ -3,7 +3,10 @@
 // the three 128 x 300 x 300 products: a batch-1 denoiser layer, a HIRO-correction chunk, and the
 // forward and input gradient of the 8-output action layer. And fma_peak_avx512 (on CPUs that
 // have it): the core's multiply-add ceiling, to set the products' rates against (the AVX2
-// kernels' ceiling is half of it: the same two FMA ports, half the lanes).
+// kernels' ceiling is half of it: the same two FMA ports, half the lanes); amx_peak_bf16 (on
+// CPUs and Linux kernels that allow it): the AMX tile unit's ceiling on bf16 products with float
+// sums, which no product uses yet (float32 throughout), measured to size that lever.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +17,11 @@
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#include <sys/syscall.h>
+#include <unistd.h>
+#define HIDI_BENCH_AMX 1
 #endif
 
 namespace {
@@ -95,6 +103,58 @@ BenchRun fma_peak_avx512() {
 }
 #endif
 
+#if HIDI_BENCH_AMX
+// one call: kAmxSteps steps of 4 tile products (2 x 2 float accumulator tiles of 16 x 16, each
+// += a 16 x 32 bf16 tile times a 32 x 16 one), the four operand tiles reloaded from L1 each step
+constexpr int kAmxSteps = 100000;
+
+struct alignas(64) AmxTileConfig {
+    uint8_t palette, start_row, reserved[14];
+    uint16_t bytes_per_row[16];
+    uint8_t rows[16];
+};
+
+alignas(64) uint16_t amx_operands[4][16 * 32];   // bf16, set to 1.0 when registered
+alignas(64) float amx_sums[16 * 16];
+
+// whether Linux lets this process use the AMX tile data (asked once: ARCH_REQ_XCOMP_PERM for
+// XFEATURE_XTILEDATA)
+bool amx_permitted() {
+    static const bool permitted = syscall(SYS_arch_prctl, 0x1023, 18) == 0;
+    return permitted;
+}
+
+__attribute__((target("amx-tile,amx-bf16"))) void amx_tile_products() {
+    AmxTileConfig config{};
+    config.palette = 1;
+    for (int t = 0; t < 8; ++t) config.rows[t] = 16, config.bytes_per_row[t] = 64;
+    _tile_loadconfig(&config);
+    _tile_zero(0);
+    _tile_zero(1);
+    _tile_zero(2);
+    _tile_zero(3);
+    for (int step = 0; step < kAmxSteps; ++step) {
+        _tile_loadd(4, amx_operands[0], 64);
+        _tile_loadd(5, amx_operands[1], 64);
+        _tile_loadd(6, amx_operands[2], 64);
+        _tile_loadd(7, amx_operands[3], 64);
+        _tile_dpbf16ps(0, 4, 6);
+        _tile_dpbf16ps(1, 4, 7);
+        _tile_dpbf16ps(2, 5, 6);
+        _tile_dpbf16ps(3, 5, 7);
+    }
+    _tile_stored(0, amx_sums, 64);
+    _tile_release();
+}
+
+BenchRun amx_peak_bf16() {
+    BenchRun run;
+    run.flops = 2.0 * kAmxSteps * 4 * 16 * 16 * 32;
+    run.step = amx_tile_products;
+    return run;
+}
+#endif
+
 }  // namespace
 
 void add_core_benches(std::vector<Benchmark>& out) {
@@ -106,5 +166,12 @@ void add_core_benches(std::vector<Benchmark>& out) {
     }
 #if defined(__x86_64__) && defined(__GNUC__)
     if (gemm_kernel_supported("avx512")) out.push_back({"fma_peak_avx512", fma_peak_avx512});
+#endif
+#if HIDI_BENCH_AMX
+    if (__builtin_cpu_supports("amx-bf16") && amx_permitted()) {
+        for (auto& tile : amx_operands)
+            for (uint16_t& x : tile) x = 0x3F80;   // bf16 1.0
+        out.push_back({"amx_peak_bf16", amx_peak_bf16});
+    }
 #endif
 }
