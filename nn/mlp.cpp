@@ -293,7 +293,10 @@ void Mlp::backward_columns(const float* params, float* grads, MlpTape* tape, con
                 }
             });
         } else {
-            if (grads) weight_gradient(), bias_gradient();
+            if (grads) {
+                weight_gradient();
+                bias_gradient();
+            }
             input_gradient();
         }
         float* swap = cur;
