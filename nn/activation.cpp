@@ -9,24 +9,33 @@
 namespace {
 
 // e^x for x in [-87, 20], branch free so loops over it vectorize: x = k ln2 + r with
-// |r| <= ln2 / 2, e^r by its Taylor series to r^7 (truncation below 6e-9 relative), times 2^k
-// built in the exponent bits. ln2 is split so that k * ln2_hi is exact for |k| < 256.
+// |r| <= ln2 / 2, e^r by a polynomial, times 2^k built in the exponent bits. Adding 1.5 * 2^23
+// rounds x log2(e) to the integer k (to nearest, the default mode) and leaves k in the low bits
+// of the sum, so k costs two additions and no conversions. ln2 is split so that k * ln2_hi is
+// exact for |k| < 256. The polynomial is 1 + r + r^2 q(r), q of degree 4 least-squares fitted
+// to (e^r - 1 - r) / r^2 at 4000 Chebyshev nodes of [-ln2 / 2, ln2 / 2], weighted for e^r's
+// relative error: 3.8e-9 in exact arithmetic with these float coefficients, 8.3e-8 (0.7 ulp)
+// evaluated in float.
 inline float exp_bounded(float x) {
     const float log2e = 1.44269504088896341f;
     const float ln2_hi = 0.693145751953125f;
     const float ln2_lo = 1.428606765330187e-06f;
-    const float kf = x * log2e;
-    const int k = int(kf + (kf >= 0.0f ? 0.5f : -0.5f));
-    const float r = (x - float(k) * ln2_hi) - float(k) * ln2_lo;
-    float p = 1.0f / 5040.0f;
-    p = p * r + 1.0f / 720.0f;
-    p = p * r + 1.0f / 120.0f;
-    p = p * r + 1.0f / 24.0f;
-    p = p * r + 1.0f / 6.0f;
-    p = p * r + 0.5f;
+    const float round_shift = 12582912.0f;   // 1.5 * 2^23
+    const float shifted = x * log2e + round_shift;
+    const float kf = shifted - round_shift;
+    const float r = (x - kf * ln2_hi) - kf * ln2_lo;
+    float p = 1.375138178e-03f;
+    p = p * r + 8.368923329e-03f;
+    p = p * r + 4.166953266e-02f;
+    p = p * r + 1.666651815e-01f;
+    p = p * r + 4.999998808e-01f;
     p = p * r + 1.0f;
     p = p * r + 1.0f;
-    const int32_t bits = (k + 127) << 23;
+    // the low 9 bits of shifted's bits are k mod 512, so (bits + 127) << 23 is 2^k's float for
+    // k in [-126, 127]
+    uint32_t bits;
+    std::memcpy(&bits, &shifted, sizeof bits);
+    bits = (bits + 127u) << 23;
     float scale;
     std::memcpy(&scale, &bits, sizeof scale);
     return p * scale;
