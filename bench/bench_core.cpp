@@ -160,7 +160,7 @@ BenchRun amx_peak_bf16() {
 void add_core_benches(std::vector<Benchmark>& out) {
     for (const GemmShape& s : kShapes) {
         out.push_back({s.name, [s] { return gemm_run(s, ""); }});
-        for (const char* kernel : {"avx2", "portable", "ref"})
+        for (const char* kernel : {"avx2", "portable", "amx_bf16x3", "ref"})
             if (!std::string(kernel).compare("ref") || gemm_kernel_supported(kernel))
                 out.push_back({std::string(s.name) + "_" + kernel, [s, kernel] { return gemm_run(s, kernel); }});
     }

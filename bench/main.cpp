@@ -1,9 +1,10 @@
 // bin/bench: runs the microbenchmarks of spec bench.md, one line each.
-//   bin/bench [--threads N] [--min-seconds S] [--list] [NAME ...]
+//   bin/bench [--threads N] [--kernel FAMILY] [--min-seconds S] [--list] [NAME ...]
 // NAME may be an exact benchmark name or a prefix ending in '*' (e.g. 'gemm_*').
 #include "bench/bench.h"
 #include "core/clock.h"
 #include "core/float_env.h"
+#include "core/gemm.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -32,9 +33,11 @@ bool selected(const std::string& name, const std::vector<std::string>& patterns)
 
 void usage(FILE* f) {
     std::fprintf(f,
-                 "usage: bench [--threads N] [--min-seconds S] [--list] [NAME ...]\n"
+                 "usage: bench [--threads N] [--kernel FAMILY] [--min-seconds S] [--list] [NAME ...]\n"
                  "  NAME          a benchmark name, or a prefix ending in '*'; default: all\n"
                  "  --threads N   OpenMP threads (default 1)\n"
+                 "  --kernel FAMILY  the GEMM kernel family for every benchmark: avx512, avx2,\n"
+                 "                portable or amx_bf16x3 (default: the fastest float32 one here)\n"
                  "  --min-seconds S  time spent timing each benchmark (default 0.5)\n"
                  "  --list        print the benchmark names and exit\n");
 }
@@ -63,6 +66,11 @@ int main(int argc, char** argv) {
             min_seconds = std::strtod(argv[++i], &end);
             if (*end || !(min_seconds > 0 && min_seconds < 3600)) {
                 std::fprintf(stderr, "bench: --min-seconds wants a number in (0, 3600), got '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!std::strcmp(a, "--kernel") && i + 1 < argc) {
+            if (!gemm_force_kernel(argv[++i])) {
+                std::fprintf(stderr, "bench: --kernel '%s' is not a kernel family this machine runs\n", argv[i]);
                 return 2;
             }
         } else if (!std::strcmp(a, "--list")) {

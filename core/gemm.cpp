@@ -14,7 +14,8 @@
 
 namespace {
 
-enum class GemmKernel { portable, avx2, avx512 };
+// the float32 families in rising order (each implies the ones below), then the opt-in bf16x3 one
+enum class GemmKernel { portable, avx2, avx512, amx_bf16x3 };
 
 GemmKernel detect_kernel() {
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -63,7 +64,7 @@ void run(GemmArgs g) {
     // (k x NR) panel when serial, every panel of B when threaded; it starts on a cache line, so
     // the kernels' loads of packed rows never straddle two lines
     thread_local std::vector<float> b_pack;
-    if (g.b_cs != 1) {
+    if (g.b_cs != 1 && kernel != GemmKernel::amx_bf16x3) {
         const int nr = panel_width(kernel);
         const size_t panels = g.threads > 1 ? size_t((g.n + nr - 1) / nr) : 1;
         const size_t need = panels * nr * size_t(g.k > 0 ? g.k : 0);
@@ -77,6 +78,9 @@ void run(GemmArgs g) {
 #if defined(__x86_64__)
         case GemmKernel::avx512: gemm_blocked_avx512(g); break;
         case GemmKernel::avx2: gemm_blocked_avx2(g); break;
+#endif
+#if defined(__x86_64__) && defined(__linux__)
+        case GemmKernel::amx_bf16x3: gemm_amx_bf16x3(g); break;
 #endif
         default: gemm_blocked_portable(g); break;
     }
@@ -118,6 +122,7 @@ const char* gemm_kernel_name() {
     switch (active_kernel()) {
         case GemmKernel::avx512: return "avx512";
         case GemmKernel::avx2: return "avx2";
+        case GemmKernel::amx_bf16x3: return "amx_bf16x3";
         default: return "portable";
     }
 }
@@ -130,6 +135,14 @@ bool supported_kernel(const char* name, GemmKernel* out) {
     if (!std::strcmp(name, "avx512")) want = GemmKernel::avx512;
     else if (!std::strcmp(name, "avx2")) want = GemmKernel::avx2;
     else if (!std::strcmp(name, "portable")) want = GemmKernel::portable;
+#if defined(__x86_64__) && defined(__linux__)
+    else if (!std::strcmp(name, "amx_bf16x3")) {
+        // its operand splitting runs on AVX-512
+        if (detect_kernel() != GemmKernel::avx512 || !gemm_amx_permitted()) return false;
+        *out = GemmKernel::amx_bf16x3;
+        return true;
+    }
+#endif
     else return false;
     if (int(want) > int(detect_kernel())) return false;   // each family implies the ones below
     *out = want;

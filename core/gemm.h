@@ -15,6 +15,12 @@
 // as the same row inside a batch, at any position, with any padding and any thread count.
 // gemm_*_ref are the plain reference loops the fast kernels are tested against.
 //
+// One more family is never picked by default, only by gemm_force_kernel: "amx_bf16x3" runs the
+// products on the AMX tile unit with each operand split into two bfloat16 numbers (about 16
+// bits of it), 1.5-2x faster than AVX-512 at 300-wide layers and within about 3 * 2^-18 +
+// k 2^-24 of the sum of |terms| instead of k 2^-24 (see core/gemm_amx.cpp). It keeps the same
+// determinism: each element computed the same way whatever the shape, layout or thread count.
+//
 // A one-column product (n = 1) runs vectorised over the rows of C, each element computed as above.
 //
 // The overloads with a GemmEpilogue also add a bias and apply a ReLU, a gate or a scale to each element
@@ -68,9 +74,10 @@ void gemm_nt_ref(int m, int n, int k, const float* A, int lda, const float* B, i
 void gemm_tn_ref(int m, int n, int k, const float* A, int lda, const float* B, int ldb, float* C,
                  int ldc, bool accumulate);
 
-// which kernel family gemm_* uses: "avx512", "avx2" or "portable"
+// which kernel family gemm_* uses: "avx512", "avx2", "portable" or "amx_bf16x3"
 const char* gemm_kernel_name();
-// whether this CPU can run a kernel family ("avx512", "avx2", "portable")
+// whether this CPU can run a kernel family ("avx512", "avx2", "portable"; "amx_bf16x3" where the
+// CPU has AMX and Linux grants it)
 bool gemm_kernel_supported(const char* name);
 // force a kernel family for every later call (tests and benchmarks); false if unsupported
 bool gemm_force_kernel(const char* name);

@@ -36,3 +36,9 @@ constexpr int kGemmPackAlign = 64;
 void gemm_blocked_avx512(const GemmArgs& g);
 void gemm_blocked_avx2(const GemmArgs& g);
 void gemm_blocked_portable(const GemmArgs& g);
+#if defined(__x86_64__) && defined(__linux__)
+// core/gemm_amx.cpp: whether this CPU has AMX and Linux lets the process use it (asked once),
+// and the bf16x3 product (b_pack unused)
+bool gemm_amx_permitted();
+void gemm_amx_bf16x3(const GemmArgs& g);
+#endif

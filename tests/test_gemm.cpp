@@ -2,7 +2,7 @@
 // with padded leading dimensions and accumulation. Within a family every element must come out
 // with the same bits however the product is cut: a block of rows and columns computed alone
 // (m = 1, 2, 13 or 128, any n, any offset, padded or not) equals the same block of the whole
-// product, and 1 and 2 threads agree. The epilogues (bias, ReLU, gate, scale) give the bits of the
+// product, 1 and 2 threads agree, and so do the nn, nt and tn forms of one product. The epilogues (bias, ReLU, gate, scale) give the bits of the
 // plain product followed by the elementwise pass.
 #include "core/gemm.h"
 #include "core/rng.h"
@@ -49,8 +49,10 @@ std::vector<float> check_one(const Form& f, int m, int n, int k, bool accumulate
     std::vector<float> c_fast = C0, c_ref = C0;
     f.fast(m, n, k, A.data(), lda, B.data(), ldb, c_fast.data(), ldc, accumulate);
     f.ref(m, n, k, A.data(), lda, B.data(), ldb, c_ref.data(), ldc, accumulate);
-    // float rounding differs only in summation order: bound by k * eps * sum |a b| (+ |c|)
-    const double tol = 4.0 * (k + 2) * 1.2e-7 * (k + 1.0);
+    // float rounding differs only in summation order: bound by k * eps * sum |a b| (+ |c|); the
+    // bf16x3 family also drops up to 3 * 2^-16 of each |a b| (sum |a b| <= k here)
+    const bool bf16x3 = std::strcmp(gemm_kernel_name(), "amx_bf16x3") == 0;
+    const double tol = 4.0 * (k + 2) * 1.2e-7 * (k + 1.0) + (bf16x3 ? 3.0 * std::ldexp(1.0, -16) * k : 0.0);
     for (int i = 0; i < m; ++i) {
         for (int j = 0; j < n; ++j) CHECK_NEAR(c_fast[size_t(i) * ldc + j], c_ref[size_t(i) * ldc + j], tol);
         // padding columns and the guard element are untouched
@@ -111,6 +113,17 @@ std::vector<float> run_block(const Form& f, const Problem& p, int i0, int m, int
         for (int j = n; j < ldc; ++j) CHECK(C[size_t(i) * ldc + j] == 7.0f);   // padding untouched
     }
     return out;
+}
+
+// the three forms of one product (A and B stored as they need) give the same bits
+void check_forms_agree(int m, int n, int k, Rng& rng) {
+    const Problem p = make_problem(m, n, k, rng);
+    for (const bool accumulate : {false, true}) {
+        const std::vector<float> nn = run_block(kForms[0], p, 0, m, 0, n, 1, accumulate);
+        for (const Form& f : kForms)
+            CHECK(std::memcmp(run_block(f, p, 0, m, 0, n, 1, accumulate).data(), nn.data(),
+                              nn.size() * sizeof(float)) == 0);
+    }
 }
 
 // every block equals the same block of the whole product, bit for bit; returns the blocks checked
@@ -216,7 +229,7 @@ int check_epilogues(const Form& f, int m, int n, int k, Rng& rng) {
 
 int main() {
     const int sizes[] = {1, 2, 7, 15, 16, 17, 33, 64, 300};
-    const char* kernels[] = {"portable", "avx2", "avx512"};
+    const char* kernels[] = {"portable", "avx2", "avx512", "amx_bf16x3"};
     for (const char* kernel : kernels) {
         if (!gemm_force_kernel(kernel)) {
             std::printf("kernel %s: not supported on this CPU, skipped\n", kernel);
@@ -262,6 +275,9 @@ int main() {
                         epilogue_cases += check_epilogues(f, m, n, k, rng);
                     }
         cases += epilogue_cases;
+        // nn, nt and tn of the same operands agree
+        check_forms_agree(37, 45, 300, rng);
+        check_forms_agree(128, 300, 40, rng);
         // the same element has the same bits however the product is cut (k = 700: three k blocks)
         int blocks = 0;
         for (const Form& f : kForms)

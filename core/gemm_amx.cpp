@@ -1,0 +1,308 @@
+// AMX kernel family "amx_bf16x3": every float operand is split into two bfloat16 numbers,
+// hi = x rounded to 8 significant bits (to nearest even) and lo = x - hi rounded the same way,
+// and each product is summed from three tile products, hi hi + hi lo + lo hi, in float
+// accumulator tiles. About 16 bits of each operand take part, so an element is within about
+// 3 * 2^-18 + k 2^-24 of the sum of |terms| (float32 products: k 2^-24); measured on
+// uniform operands at k = 300, 1.3e-6 of it at worst (float32: 2.5e-7). Opt-in (it is never
+// chosen by default): gemm_force_kernel("amx_bf16x3").
+//
+// One product: A is split into (mp x kp) hi and lo rows, B into (kp / 2 x np) pairs of rows
+// interleaved as the tile unit reads them (VNNI: element (p, j) at [p / 2][j][p % 2]), with m, n
+// rounded up to 32 and k to 32, the padding zero. C is computed in 32 x 32 blocks (2 x 2 float
+// tiles), each summing over all of k in steps of 32; a block goes through a small buffer, where
+// the accumulate and the epilogue are applied as the other families apply them (C + sum, then
+// bias, ReLU, gate or scale). Every element is computed the same way whatever m, n, the layouts
+// and the thread count: a row computed alone has the same bits as inside a batch, and nn, nt
+// and tn of the same operands agree bit for bit. Infinite operands and |x| > 3.39e38 give NaN
+// (x - hi is not finite); NaN passes through.
+#if defined(__x86_64__) && defined(__linux__)
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512bf16,fma,avx2,avx,bmi2,amx-tile,amx-bf16")
+#include <immintrin.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/float_env.h"
+#include "core/gemm_avx512_parts.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace {
+
+constexpr int kBlock = 32;   // rows and columns of C per block: 2 x 2 tiles of 16 x 16
+constexpr int kStep = 32;    // k per tile product (16 pairs of bf16)
+
+// (the all-lanes masked forms of the shift and the narrowing below, as the plain ones trip gcc's
+// uninitialised-value warning)
+constexpr __mmask16 kAll = 0xFFFF;
+
+// x rounded to bf16 (8 significant bits, to nearest even), as a float
+inline __m512 round_bf16(__m512 x) {
+    const __m512i bits = _mm512_castps_si512(x);
+    const __m512i odd = _mm512_and_si512(_mm512_maskz_srli_epi32(kAll, bits, 16), _mm512_set1_epi32(1));
+    const __m512i up = _mm512_add_epi32(bits, _mm512_add_epi32(_mm512_set1_epi32(0x7FFF), odd));
+    return _mm512_castsi512_ps(_mm512_and_si512(up, _mm512_set1_epi32(int(0xFFFF0000u))));
+}
+
+// hi and lo of 32 consecutive floats x0 (the first 16) and x1, as 32 bf16 each in that order;
+// hi is exact in bf16, lo is rounded by the conversion (to nearest even)
+inline void split32(__m512 x0, __m512 x1, __m512i* hi, __m512i* lo) {
+    const __m512 h0 = round_bf16(x0), h1 = round_bf16(x1);
+    *hi = __m512i(_mm512_cvtne2ps_pbh(h1, h0));
+    *lo = __m512i(_mm512_cvtne2ps_pbh(_mm512_sub_ps(x1, h1), _mm512_sub_ps(x0, h0)));
+}
+
+// hi and lo of row p (x0) and row p + 1 (x1) of B, interleaved as the tile unit reads pairs:
+// 32-bit lane j holds [p][j] in its low half and [p + 1][j] in its high half (a bf16 float has
+// zeros in its low half, so hi's pair is one shift and one or)
+inline void split_pair(__m512 x0, __m512 x1, __m512i* hi, __m512i* lo) {
+    const __m512 h0 = round_bf16(x0), h1 = round_bf16(x1);
+    *hi = _mm512_or_si512(_mm512_castps_si512(h1), _mm512_maskz_srli_epi32(kAll, _mm512_castps_si512(h0), 16));
+    // lo of row p in 16-bit lanes 0-15, of row p + 1 in 16-31, then interleaved
+    const __m512i rows = __m512i(_mm512_cvtne2ps_pbh(_mm512_sub_ps(x1, h1), _mm512_sub_ps(x0, h0)));
+    const __m512i order = _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8,
+                                           23, 7, 22, 6, 21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
+    *lo = _mm512_permutexvar_epi16(order, rows);
+}
+
+// the split operands of one product; each array starts on a cache line
+struct SplitOperands {
+    int mp, np, kp;
+    uint16_t* a_hi;   // (mp x kp)
+    uint16_t* a_lo;
+    uint16_t* b_hi;   // (kp / 2 x np x 2)
+    uint16_t* b_lo;
+};
+
+// r[i] = A(i0 + i, p0 .. p0 + 15), zero past A's edges
+void load_a16(const GemmArgs& g, int i0, int p0, __m512 r[16]) {
+    if (g.a_cs == 1) {
+        const __mmask16 cols = first_lanes(g.k - p0);
+        for (int i = 0; i < 16; ++i)
+            r[i] = i0 + i < g.m ? _mm512_maskz_loadu_ps(cols, g.a + size_t(i0 + i) * g.a_rs + p0)
+                                : _mm512_setzero_ps();
+    } else {
+        const __mmask16 rows = first_lanes(g.m - i0);
+        for (int q = 0; q < 16; ++q)
+            r[q] = p0 + q < g.k ? _mm512_maskz_loadu_ps(rows, g.a + size_t(p0 + q) * g.a_cs + i0)
+                                : _mm512_setzero_ps();
+        transpose16(r);
+    }
+}
+
+// rows [i_begin, i_end) (multiples of 16) of A's hi and lo
+void split_a(const GemmArgs& g, const SplitOperands& s, int i_begin, int i_end) {
+    for (int i0 = i_begin; i0 < i_end; i0 += 16)
+        for (int p0 = 0; p0 < s.kp; p0 += 32) {
+            __m512 first[16], second[16];   // rows i0 .. i0 + 15 at p0 .. p0 + 15, p0 + 16 ..
+            load_a16(g, i0, p0, first);
+            load_a16(g, i0, p0 + 16, second);
+            for (int i = 0; i < 16; ++i) {
+                __m512i hi, lo;
+                split32(first[i], second[i], &hi, &lo);
+                const size_t at = size_t(i0 + i) * s.kp + p0;
+                _mm512_store_si512(reinterpret_cast<__m512i*>(s.a_hi + at), hi);
+                _mm512_store_si512(reinterpret_cast<__m512i*>(s.a_lo + at), lo);
+            }
+        }
+}
+
+// column blocks [j_begin, j_end) (multiples of 16) of B's interleaved hi and lo
+void split_b(const GemmArgs& g, const SplitOperands& s, int j_begin, int j_end) {
+    for (int j0 = j_begin; j0 < j_end; j0 += 16)
+        for (int p0 = 0; p0 < s.kp; p0 += 16) {
+            __m512 r[16];   // r[q] lane j = B(p0 + q, j0 + j)
+            if (g.b_cs == 1) {
+                const __mmask16 cols = first_lanes(g.n - j0);
+                for (int q = 0; q < 16; ++q)
+                    r[q] = p0 + q < g.k ? _mm512_maskz_loadu_ps(cols, g.b + size_t(p0 + q) * g.b_rs + j0)
+                                        : _mm512_setzero_ps();
+            } else {
+                const __mmask16 ks = first_lanes(g.k - p0);
+                for (int j = 0; j < 16; ++j)
+                    r[j] = j0 + j < g.n ? _mm512_maskz_loadu_ps(ks, g.b + size_t(j0 + j) * g.b_cs + p0)
+                                        : _mm512_setzero_ps();
+                transpose16(r);
+            }
+            for (int q = 0; q < 16; q += 2) {
+                __m512i hi, lo;
+                split_pair(r[q], r[q + 1], &hi, &lo);
+                const size_t at = (size_t(p0 + q) / 2 * s.np + j0) * 2;
+                _mm512_store_si512(reinterpret_cast<__m512i*>(s.b_hi + at), hi);
+                _mm512_store_si512(reinterpret_cast<__m512i*>(s.b_lo + at), lo);
+            }
+        }
+}
+
+struct alignas(64) TileConfig {
+    uint8_t palette, start_row, reserved[14];
+    uint16_t bytes_per_row[16];
+    uint8_t rows[16];
+};
+
+// tiles 0-3: the block's float sums (16 x 16 each); 4, 5: two row tiles of A (16 x 32 bf16);
+// 6, 7: two column tiles of B (16 pairs x 16 columns)
+void configure_tiles() {
+    TileConfig config{};
+    config.palette = 1;
+    for (int t = 0; t < 8; ++t) config.rows[t] = 16, config.bytes_per_row[t] = 64;
+    _tile_loadconfig(&config);
+}
+
+// C tile (ti, tj) from its sums in buf (16 x 16): C + sum when accumulating, then the epilogue
+void finish_tile(const GemmArgs& g, int ti, int tj, const float* buf) {
+    TileEpilogue ep;
+    const bool finishing = tile_epilogue(g, ti, tj, true, true, &ep);
+    const __mmask16 mask = first_lanes(g.n - tj);
+    for (int r = 0; r < 16 && ti + r < g.m; ++r) {
+        float* c = g.c + size_t(ti + r) * g.ldc + tj;
+        __m512 out = _mm512_load_ps(buf + 16 * r);
+        if (g.accumulate) out = _mm512_add_ps(_mm512_maskz_loadu_ps(mask, c), out);
+        if (finishing) out = finish(ep, r, 0, mask, out);
+        _mm512_mask_storeu_ps(c, mask, out);
+    }
+}
+
+// blocks [begin, end) of C, numbered column block major (the B column pair stays in L1 while
+// the row blocks pass)
+void compute_blocks(const GemmArgs& g, const SplitOperands& s, int begin, int end) {
+    configure_tiles();
+    const int row_blocks = s.mp / kBlock;
+    const int a_stride = s.kp * 2, b_stride = s.np * 4;   // bytes between tile rows
+    alignas(64) float buf[16 * 16];
+    for (int block = begin; block < end; ++block) {
+        const int i0 = block % row_blocks * kBlock, j0 = block / row_blocks * kBlock;
+        _tile_zero(0);
+        _tile_zero(1);
+        _tile_zero(2);
+        _tile_zero(3);
+        const uint16_t* a_hi = s.a_hi + size_t(i0) * s.kp;
+        const uint16_t* a_lo = s.a_lo + size_t(i0) * s.kp;
+        for (int p0 = 0; p0 < s.kp; p0 += kStep) {
+            const size_t b_at = (size_t(p0) / 2 * s.np + j0) * 2;
+            _tile_loadd(4, a_hi + p0, a_stride);
+            _tile_loadd(5, a_hi + 16 * s.kp + p0, a_stride);
+            _tile_loadd(6, s.b_hi + b_at, b_stride);
+            _tile_loadd(7, s.b_hi + b_at + 32, b_stride);
+            _tile_dpbf16ps(0, 4, 6);
+            _tile_dpbf16ps(1, 4, 7);
+            _tile_dpbf16ps(2, 5, 6);
+            _tile_dpbf16ps(3, 5, 7);
+            _tile_loadd(6, s.b_lo + b_at, b_stride);
+            _tile_loadd(7, s.b_lo + b_at + 32, b_stride);
+            _tile_dpbf16ps(0, 4, 6);
+            _tile_dpbf16ps(1, 4, 7);
+            _tile_dpbf16ps(2, 5, 6);
+            _tile_dpbf16ps(3, 5, 7);
+            _tile_loadd(4, a_lo + p0, a_stride);
+            _tile_loadd(5, a_lo + 16 * s.kp + p0, a_stride);
+            _tile_loadd(6, s.b_hi + b_at, b_stride);
+            _tile_loadd(7, s.b_hi + b_at + 32, b_stride);
+            _tile_dpbf16ps(0, 4, 6);
+            _tile_dpbf16ps(1, 4, 7);
+            _tile_dpbf16ps(2, 5, 6);
+            _tile_dpbf16ps(3, 5, 7);
+        }
+        // the tile numbers are immediates, so one store per tile
+        if (i0 < g.m && j0 < g.n) {
+            _tile_stored(0, buf, 64);
+            finish_tile(g, i0, j0, buf);
+        }
+        if (i0 < g.m && j0 + 16 < g.n) {
+            _tile_stored(1, buf, 64);
+            finish_tile(g, i0, j0 + 16, buf);
+        }
+        if (i0 + 16 < g.m && j0 < g.n) {
+            _tile_stored(2, buf, 64);
+            finish_tile(g, i0 + 16, j0, buf);
+        }
+        if (i0 + 16 < g.m && j0 + 16 < g.n) {
+            _tile_stored(3, buf, 64);
+            finish_tile(g, i0 + 16, j0 + 16, buf);
+        }
+    }
+    _tile_release();
+}
+
+// [begin, end) of count items of size unit for part `part` of `parts`, in whole units
+void part_range(int count, int unit, int part, int parts, int* begin, int* end) {
+    const int units = count / unit;
+    *begin = units * part / parts * unit;
+    *end = units * (part + 1) / parts * unit;
+}
+
+// part `part` of `parts` of the product: its share of A's and B's rows split, then (after every
+// part has split its share) its share of the blocks
+void run_part(const GemmArgs& g, const SplitOperands& s, int part, int parts) {
+    int begin, end;
+    part_range(s.mp, 16, part, parts, &begin, &end);
+    split_a(g, s, begin, end);
+    part_range(s.np, 16, part, parts, &begin, &end);
+    split_b(g, s, begin, end);
+#ifdef _OPENMP
+    if (parts > 1) {
+#pragma omp barrier
+    }
+#endif
+    const int blocks = s.mp / kBlock * (s.np / kBlock);
+    compute_blocks(g, s, blocks * part / parts, blocks * (part + 1) / parts);
+}
+
+// a cache-line aligned array of count uint16 in v, grown as needed
+uint16_t* aligned_bf16(std::vector<uint16_t>* v, size_t count) {
+    constexpr size_t slack = 64 / sizeof(uint16_t);
+    if (v->size() < count + slack) v->resize(count + slack);
+    const uintptr_t at = reinterpret_cast<uintptr_t>(v->data());
+    return v->data() + (((at + 63) & ~uintptr_t(63)) - at) / sizeof(uint16_t);
+}
+
+}  // namespace
+
+bool gemm_amx_permitted() {
+    // ARCH_REQ_XCOMP_PERM for XFEATURE_XTILEDATA: Linux hands out the tile state on request
+    static const bool permitted = __builtin_cpu_supports("amx-tile") &&
+                                  __builtin_cpu_supports("amx-bf16") &&
+                                  __builtin_cpu_supports("avx512bf16") &&
+                                  syscall(SYS_arch_prctl, 0x1023, 18) == 0;
+    return permitted;
+}
+
+void gemm_amx_bf16x3(const GemmArgs& g) {
+    if (g.m <= 0 || g.n <= 0) return;
+    if (g.k <= 0) {
+        if (!g.accumulate)
+            for (int i = 0; i < g.m; ++i)
+                for (int j = 0; j < g.n; ++j) g.c[size_t(i) * g.ldc + j] = 0.0f;
+        finish_stored(g, 0, g.m, 0, g.n, true, true);
+        return;
+    }
+    // the split operands grow to the largest product seen by this thread, then are reused
+    thread_local std::vector<uint16_t> a_hi, a_lo, b_hi, b_lo;
+    SplitOperands s;
+    s.mp = (g.m + kBlock - 1) / kBlock * kBlock;
+    s.np = (g.n + kBlock - 1) / kBlock * kBlock;
+    s.kp = (g.k + kStep - 1) / kStep * kStep;
+    s.a_hi = aligned_bf16(&a_hi, size_t(s.mp) * s.kp);
+    s.a_lo = aligned_bf16(&a_lo, size_t(s.mp) * s.kp);
+    s.b_hi = aligned_bf16(&b_hi, size_t(s.kp) * s.np);
+    s.b_lo = aligned_bf16(&b_lo, size_t(s.kp) * s.np);
+    if (g.threads <= 1) {
+        run_part(g, s, 0, 1);
+        return;
+    }
+#ifdef _OPENMP
+    // workers take the caller's floating-point mode, as in the other families
+    const FloatEnv env = float_env_get();
+#pragma omp parallel num_threads(g.threads)
+    {
+        float_env_set(env);
+        run_part(g, s, omp_get_thread_num(), omp_get_num_threads());
+    }
+#endif
+}
+
+#endif
