@@ -17,6 +17,7 @@
 #endif
 
 #include "core/files.h"
+#include "core/gemm.h"
 #include "env/task.h"
 #include "rl/policy_export.h"
 #include "rl/progress_bar.h"
@@ -174,6 +175,9 @@ int main(int argc, char** argv) {
 #ifdef _OPENMP
     omp_set_num_threads(config.threads);
 #endif
+    if (config.matmul_precision == "high" && !gemm_force_kernel("amx_bf16x3"))
+        std::fprintf(stderr, "train: --matmul-precision high needs AMX (and Linux's permission for it); "
+                             "this machine has none, so the products stay float32 (%s)\n", gemm_kernel_name());
 
     std::printf("train: %s on %s, seed %llu, %lld steps%s; results in %s/\n", config.method.c_str(),
                 config.task.name.c_str(), (unsigned long long)config.seed, (long long)config.steps,

@@ -168,6 +168,16 @@ const std::vector<Option>& options() {
                                      "a train.csv row every this many env steps"));
         t.push_back(integer<int>("threads", 1, 256, [](auto& c) -> auto& { return c.threads; },
                                  "OpenMP threads"));
+        Option precision;
+        precision.key = "matmul-precision";
+        precision.help = "highest: float32 products; high: bf16x3 products on AMX where the CPU has it "
+                         "(16 of each operand's 24 bits; faster)";
+        precision.expects = "highest or high";
+        precision.set = [](TrainConfig& c, const std::string& v) {
+            return (v == "highest" || v == "high") && (c.matmul_precision = v, true);
+        };
+        precision.get = [](const TrainConfig& c) { return c.matmul_precision; };
+        t.push_back(precision);
         Option out;
         out.key = "out";
         out.help = "run folder (default runs/<env>-<method>-seed<seed>)";

@@ -59,6 +59,9 @@ struct TrainConfig {
     int64_t checkpoint_every = 50000;   // rounded up to the next episode end
     int64_t log_every = 5000;           // a train.csv row every this many steps (at episode ends)
     int threads = 1;
+    // "highest": float32 products; "high": bf16x3 products on AMX where the CPU has it (the
+    // opt-in kernel family of core/gemm.h; elsewhere float32)
+    std::string matmul_precision = "highest";
     std::string out;                    // run folder; empty: runs/<env>-<method>-seed<seed>
 
     LevelConfig low;    // controller: gamma 0.95 by default

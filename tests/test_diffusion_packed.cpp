@@ -189,7 +189,7 @@ int main() {
     transpose_matches_loops();
     Rng rng(17);
     const char* detected = gemm_kernel_name();
-    for (const char* family : {"avx512", "avx2", "portable"}) {
+    for (const char* family : {"avx512", "avx2", "portable", "amx_bf16x3"}) {
         if (!gemm_kernel_supported(family)) continue;
         CHECK(gemm_force_kernel(family));
         linear_matches(family, &rng);

@@ -9,7 +9,8 @@
 // (3) determinism, no allocation in update / act / the critic pieces (this binary counts
 //     operator new, tests/alloc_counter.h), a checkpoint that continues bit for bit, and a mismatched checkpoint that
 //     is refused with a message, changing nothing;
-// (4) the same bits on one and on two OpenMP threads.
+// (4) the same bits on one and on two OpenMP threads, with the default family and with the
+//     opt-in amx_bf16x3 one where the CPU has it.
 
 
 #include <algorithm>
@@ -600,6 +601,12 @@ int main() {
     CHECK(gemm_force_kernel(default_kernel));
     determinism_and_checkpoints();
     thread_count_case();
+    // the opt-in bf16x3 family keeps the same determinism (its products are checked in test_gemm)
+    if (gemm_force_kernel("amx_bf16x3")) {
+        std::printf("kernel amx_bf16x3: 1 and 2 threads\n");
+        thread_count_case();
+        CHECK(gemm_force_kernel(default_kernel));
+    }
     std::printf("test_rl_td3: ok\n");
     return 0;
 }
