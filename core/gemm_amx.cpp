@@ -69,12 +69,15 @@ inline void split_pair(__m512 x0, __m512 x1, __m512i* hi, __m512i* lo) {
     *lo = _mm512_permutexvar_epi16(order, rows);
 }
 
-// the split operands of one product; each array starts on a cache line
+// the split operands of C's rows [i0, i0 + m) x columns [j0, j0 + n), one part of a product;
+// mp, np: m and n rounded up to 32; each array starts on a cache line
 struct SplitOperands {
-    int mp, np, kp;
-    uint16_t* a_hi;   // (mp x kp)
+    int i0, m, mp;
+    int j0, n, np;
+    int kp;           // k rounded up to 32
+    uint16_t* a_hi;   // (mp x kp) rows i0 .. of A
     uint16_t* a_lo;
-    uint16_t* b_hi;   // (kp / 2 x np x 2)
+    uint16_t* b_hi;   // (kp / 2 x np x 2) columns j0 .. of B
     uint16_t* b_lo;
 };
 
@@ -94,28 +97,29 @@ void load_a16(const GemmArgs& g, int i0, int p0, __m512 r[16]) {
     }
 }
 
-// rows [i_begin, i_end) (multiples of 16) of A's hi and lo
-void split_a(const GemmArgs& g, const SplitOperands& s, int i_begin, int i_end) {
-    for (int i0 = i_begin; i0 < i_end; i0 += 16)
+// A's hi and lo for the part's rows
+void split_a(const GemmArgs& g, const SplitOperands& s) {
+    for (int r0 = 0; r0 < s.mp; r0 += 16)
         for (int p0 = 0; p0 < s.kp; p0 += 32) {
-            __m512 first[16], second[16];   // rows i0 .. i0 + 15 at p0 .. p0 + 15, p0 + 16 ..
-            load_a16(g, i0, p0, first);
-            load_a16(g, i0, p0 + 16, second);
-            for (int i = 0; i < 16; ++i) {
+            __m512 first[16], second[16];   // rows r0 .. r0 + 15 at p0 .. p0 + 15, p0 + 16 ..
+            load_a16(g, s.i0 + r0, p0, first);
+            load_a16(g, s.i0 + r0, p0 + 16, second);
+            for (int r = 0; r < 16; ++r) {
                 __m512i hi, lo;
-                split32(first[i], second[i], &hi, &lo);
-                const size_t at = size_t(i0 + i) * s.kp + p0;
+                split32(first[r], second[r], &hi, &lo);
+                const size_t at = size_t(r0 + r) * s.kp + p0;
                 _mm512_store_si512(reinterpret_cast<__m512i*>(s.a_hi + at), hi);
                 _mm512_store_si512(reinterpret_cast<__m512i*>(s.a_lo + at), lo);
             }
         }
 }
 
-// column blocks [j_begin, j_end) (multiples of 16) of B's interleaved hi and lo
-void split_b(const GemmArgs& g, const SplitOperands& s, int j_begin, int j_end) {
-    for (int j0 = j_begin; j0 < j_end; j0 += 16)
+// B's interleaved hi and lo for the part's columns
+void split_b(const GemmArgs& g, const SplitOperands& s) {
+    for (int c0 = 0; c0 < s.np; c0 += 16) {
+        const int j0 = s.j0 + c0;
         for (int p0 = 0; p0 < s.kp; p0 += 16) {
-            __m512 r[16];   // r[q] lane j = B(p0 + q, j0 + j)
+            __m512 r[16];   // r[q] lane j = B(p0 + q, j0 + j), zero past B's edges
             if (g.b_cs == 1) {
                 const __mmask16 cols = first_lanes(g.n - j0);
                 for (int q = 0; q < 16; ++q)
@@ -131,11 +135,12 @@ void split_b(const GemmArgs& g, const SplitOperands& s, int j_begin, int j_end) 
             for (int q = 0; q < 16; q += 2) {
                 __m512i hi, lo;
                 split_pair(r[q], r[q + 1], &hi, &lo);
-                const size_t at = (size_t(p0 + q) / 2 * s.np + j0) * 2;
+                const size_t at = (size_t(p0 + q) / 2 * s.np + c0) * 2;
                 _mm512_store_si512(reinterpret_cast<__m512i*>(s.b_hi + at), hi);
                 _mm512_store_si512(reinterpret_cast<__m512i*>(s.b_lo + at), lo);
             }
         }
+    }
 }
 
 struct alignas(64) TileConfig {
@@ -167,23 +172,23 @@ void finish_tile(const GemmArgs& g, int ti, int tj, const float* buf) {
     }
 }
 
-// blocks [begin, end) of C, numbered column block major (the B column pair stays in L1 while
+// the part's 32 x 32 blocks of C, column block major (the B columns of a block stay in L1 while
 // the row blocks pass)
-void compute_blocks(const GemmArgs& g, const SplitOperands& s, int begin, int end) {
+void compute_blocks(const GemmArgs& g, const SplitOperands& s) {
     configure_tiles();
-    const int row_blocks = s.mp / kBlock;
+    const int row_blocks = s.mp / kBlock, blocks = row_blocks * (s.np / kBlock);
     const int a_stride = s.kp * 2, b_stride = s.np * 4;   // bytes between tile rows
     alignas(64) float buf[16 * 16];
-    for (int block = begin; block < end; ++block) {
-        const int i0 = block % row_blocks * kBlock, j0 = block / row_blocks * kBlock;
+    for (int block = 0; block < blocks; ++block) {
+        const int r0 = block % row_blocks * kBlock, c0 = block / row_blocks * kBlock;
         _tile_zero(0);
         _tile_zero(1);
         _tile_zero(2);
         _tile_zero(3);
-        const uint16_t* a_hi = s.a_hi + size_t(i0) * s.kp;
-        const uint16_t* a_lo = s.a_lo + size_t(i0) * s.kp;
+        const uint16_t* a_hi = s.a_hi + size_t(r0) * s.kp;
+        const uint16_t* a_lo = s.a_lo + size_t(r0) * s.kp;
         for (int p0 = 0; p0 < s.kp; p0 += kStep) {
-            const size_t b_at = (size_t(p0) / 2 * s.np + j0) * 2;
+            const size_t b_at = (size_t(p0) / 2 * s.np + c0) * 2;
             _tile_loadd(4, a_hi + p0, a_stride);
             _tile_loadd(5, a_hi + 16 * s.kp + p0, a_stride);
             _tile_loadd(6, s.b_hi + b_at, b_stride);
@@ -208,48 +213,26 @@ void compute_blocks(const GemmArgs& g, const SplitOperands& s, int begin, int en
             _tile_dpbf16ps(3, 5, 7);
         }
         // the tile numbers are immediates, so one store per tile
-        if (i0 < g.m && j0 < g.n) {
+        const int i0 = s.i0 + r0, j0 = s.j0 + c0;
+        const bool lower = r0 + 16 < s.m, right = c0 + 16 < s.n;
+        if (r0 < s.m && c0 < s.n) {
             _tile_stored(0, buf, 64);
             finish_tile(g, i0, j0, buf);
         }
-        if (i0 < g.m && j0 + 16 < g.n) {
+        if (r0 < s.m && right) {
             _tile_stored(1, buf, 64);
             finish_tile(g, i0, j0 + 16, buf);
         }
-        if (i0 + 16 < g.m && j0 < g.n) {
+        if (lower && c0 < s.n) {
             _tile_stored(2, buf, 64);
             finish_tile(g, i0 + 16, j0, buf);
         }
-        if (i0 + 16 < g.m && j0 + 16 < g.n) {
+        if (lower && right) {
             _tile_stored(3, buf, 64);
             finish_tile(g, i0 + 16, j0 + 16, buf);
         }
     }
     _tile_release();
-}
-
-// [begin, end) of count items of size unit for part `part` of `parts`, in whole units
-void part_range(int count, int unit, int part, int parts, int* begin, int* end) {
-    const int units = count / unit;
-    *begin = units * part / parts * unit;
-    *end = units * (part + 1) / parts * unit;
-}
-
-// part `part` of `parts` of the product: its share of A's and B's rows split, then (after every
-// part has split its share) its share of the blocks
-void run_part(const GemmArgs& g, const SplitOperands& s, int part, int parts) {
-    int begin, end;
-    part_range(s.mp, 16, part, parts, &begin, &end);
-    split_a(g, s, begin, end);
-    part_range(s.np, 16, part, parts, &begin, &end);
-    split_b(g, s, begin, end);
-#ifdef _OPENMP
-    if (parts > 1) {
-#pragma omp barrier
-    }
-#endif
-    const int blocks = s.mp / kBlock * (s.np / kBlock);
-    compute_blocks(g, s, blocks * part / parts, blocks * (part + 1) / parts);
 }
 
 // a cache-line aligned array of count uint16 in v, grown as needed
@@ -258,6 +241,36 @@ uint16_t* aligned_bf16(std::vector<uint16_t>* v, size_t count) {
     if (v->size() < count + slack) v->resize(count + slack);
     const uintptr_t at = reinterpret_cast<uintptr_t>(v->data());
     return v->data() + (((at + 63) & ~uintptr_t(63)) - at) / sizeof(uint16_t);
+}
+
+// part `part` of `parts` of the product, on the calling thread: a range of C's 32-column
+// blocks (when B is the larger operand) or of its 32-row blocks, with all of the other side.
+// Each part splits the operands it reads into this thread's own buffers, so the parts share
+// nothing and need no barrier; the smaller operand is split by every part.
+void run_part(const GemmArgs& g, int part, int parts) {
+    SplitOperands s;
+    s.i0 = 0, s.m = g.m, s.j0 = 0, s.n = g.n;
+    const int row_blocks = (g.m + kBlock - 1) / kBlock, col_blocks = (g.n + kBlock - 1) / kBlock;
+    const bool by_columns = col_blocks >= row_blocks;
+    const int split = by_columns ? col_blocks : row_blocks;
+    const int begin = split * part / parts * kBlock, end = split * (part + 1) / parts * kBlock;
+    int& start = by_columns ? s.j0 : s.i0;
+    int& count = by_columns ? s.n : s.m;
+    start = begin;
+    count = (end < count ? end : count) - begin;
+    if (count <= 0) return;
+    s.mp = (s.m + kBlock - 1) / kBlock * kBlock;
+    s.np = (s.n + kBlock - 1) / kBlock * kBlock;
+    s.kp = (g.k + kStep - 1) / kStep * kStep;
+    // grown to the largest part this thread has split, then reused
+    thread_local std::vector<uint16_t> a_hi, a_lo, b_hi, b_lo;
+    s.a_hi = aligned_bf16(&a_hi, size_t(s.mp) * s.kp);
+    s.a_lo = aligned_bf16(&a_lo, size_t(s.mp) * s.kp);
+    s.b_hi = aligned_bf16(&b_hi, size_t(s.kp) * s.np);
+    s.b_lo = aligned_bf16(&b_lo, size_t(s.kp) * s.np);
+    split_a(g, s);
+    split_b(g, s);
+    compute_blocks(g, s);
 }
 
 }  // namespace
@@ -280,18 +293,8 @@ void gemm_amx_bf16x3(const GemmArgs& g) {
         finish_stored(g, 0, g.m, 0, g.n, true, true);
         return;
     }
-    // the split operands grow to the largest product seen by this thread, then are reused
-    thread_local std::vector<uint16_t> a_hi, a_lo, b_hi, b_lo;
-    SplitOperands s;
-    s.mp = (g.m + kBlock - 1) / kBlock * kBlock;
-    s.np = (g.n + kBlock - 1) / kBlock * kBlock;
-    s.kp = (g.k + kStep - 1) / kStep * kStep;
-    s.a_hi = aligned_bf16(&a_hi, size_t(s.mp) * s.kp);
-    s.a_lo = aligned_bf16(&a_lo, size_t(s.mp) * s.kp);
-    s.b_hi = aligned_bf16(&b_hi, size_t(s.kp) * s.np);
-    s.b_lo = aligned_bf16(&b_lo, size_t(s.kp) * s.np);
     if (g.threads <= 1) {
-        run_part(g, s, 0, 1);
+        run_part(g, 0, 1);
         return;
     }
 #ifdef _OPENMP
@@ -300,7 +303,7 @@ void gemm_amx_bf16x3(const GemmArgs& g) {
 #pragma omp parallel num_threads(g.threads)
     {
         float_env_set(env);
-        run_part(g, s, omp_get_thread_num(), omp_get_num_threads());
+        run_part(g, omp_get_thread_num(), omp_get_num_threads());
     }
 #endif
 }
