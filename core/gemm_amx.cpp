@@ -1,20 +1,23 @@
 // AMX kernel family "amx_bf16x3": every float operand is split into two bfloat16 numbers,
 // hi = x rounded to 8 significant bits (to nearest even) and lo = x - hi rounded the same way,
 // and each product is summed from three tile products, hi hi + hi lo + lo hi, in float
-// accumulator tiles. About 16 bits of each operand take part, so an element is within about
-// 3 * 2^-18 + k 2^-24 of the sum of |terms| (float32 products: k 2^-24); measured on
-// uniform operands at k = 300, 1.3e-6 of it at worst (float32: 2.5e-7). Opt-in (it is never
-// chosen by default): gemm_force_kernel("amx_bf16x3").
+// accumulator tiles. About 16 bits of each operand take part: a term a b can lose up to
+// 3 * 2^-16 of |a b| (the dropped lo lo and the two roundings), against float32's 2^-24, so an
+// element is within about (3 * 2^-16 + k 2^-24) sum |a b| of the exact sum. Measured on uniform
+// operands at k = 300: 1.3e-6 of sum |a b| at worst, 2.9e-7 rms (float32: 2.5e-7, 2.4e-8).
+// Subnormal operands count as zero (the conversion instruction flushes them); infinite
+// operands and |x| > 3.39e38 give NaN (x - hi is not finite); NaN passes through. Opt-in (it
+// is never chosen by default): gemm_force_kernel("amx_bf16x3").
 //
-// One product: A is split into (mp x kp) hi and lo rows, B into (kp / 2 x np) pairs of rows
-// interleaved as the tile unit reads them (VNNI: element (p, j) at [p / 2][j][p % 2]), with m, n
-// rounded up to 32 and k to 32, the padding zero. C is computed in 32 x 32 blocks (2 x 2 float
-// tiles), each summing over all of k in steps of 32; a block goes through a small buffer, where
-// the accumulate and the epilogue are applied as the other families apply them (C + sum, then
-// bias, ReLU, gate or scale). Every element is computed the same way whatever m, n, the layouts
-// and the thread count: a row computed alone has the same bits as inside a batch, and nn, nt
-// and tn of the same operands agree bit for bit. Infinite operands and |x| > 3.39e38 give NaN
-// (x - hi is not finite); NaN passes through.
+// One product, on each thread: a range of C's 32-column (or 32-row) blocks. The thread splits
+// its rows of A into (mp x kp) hi and lo rows and its columns of B into (kp / 2 x np) pairs of
+// rows interleaved as the tile unit reads them (VNNI: element (p, j) at [p / 2][j][p % 2]),
+// with m, n and k rounded up to 32, the padding zero. C is computed in 32 x 32 blocks (2 x 2
+// float tiles), each summing over all of k in steps of 32; a tile goes through a small buffer,
+// where the accumulate and the epilogue are applied as the other families apply them (C + sum,
+// then bias, ReLU, gate or scale). Every element is computed the same way whatever m, n, the
+// layouts and the thread count: a row computed alone has the same bits as inside a batch, and
+// nn, nt and tn of the same operands agree bit for bit.
 #if defined(__x86_64__) && defined(__linux__)
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512bf16,fma,avx2,avx,bmi2,amx-tile,amx-bf16")
 #include <immintrin.h>
@@ -36,37 +39,38 @@ namespace {
 constexpr int kBlock = 32;   // rows and columns of C per block: 2 x 2 tiles of 16 x 16
 constexpr int kStep = 32;    // k per tile product (16 pairs of bf16)
 
-// (the all-lanes masked forms of the shift and the narrowing below, as the plain ones trip gcc's
-// uninitialised-value warning)
+// (the all-lanes masked forms of the extraction, widening and shift below, as the plain ones
+// trip gcc's uninitialised-value warning)
 constexpr __mmask16 kAll = 0xFFFF;
 
-// x rounded to bf16 (8 significant bits, to nearest even), as a float
-inline __m512 round_bf16(__m512 x) {
-    const __m512i bits = _mm512_castps_si512(x);
-    const __m512i odd = _mm512_and_si512(_mm512_maskz_srli_epi32(kAll, bits, 16), _mm512_set1_epi32(1));
-    const __m512i up = _mm512_add_epi32(bits, _mm512_add_epi32(_mm512_set1_epi32(0x7FFF), odd));
-    return _mm512_castsi512_ps(_mm512_and_si512(up, _mm512_set1_epi32(int(0xFFFF0000u))));
+// the floats of 16 bf16
+inline __m512 widen(__m256i bf16) {
+    return _mm512_castsi512_ps(_mm512_maskz_slli_epi32(kAll, _mm512_maskz_cvtepu16_epi32(kAll, bf16), 16));
 }
 
-// hi and lo of 32 consecutive floats x0 (the first 16) and x1, as 32 bf16 each in that order;
-// hi is exact in bf16, lo is rounded by the conversion (to nearest even)
+// 32 bf16: x0 rounded (to nearest even) in lanes 0-15, x1 in 16-31; and those as floats
+inline __m512i round_bf16(__m512 x0, __m512 x1, __m512* h0, __m512* h1) {
+    const __m512i both = __m512i(_mm512_cvtne2ps_pbh(x1, x0));
+    *h0 = widen(_mm512_maskz_extracti64x4_epi64(__mmask8(0xF), both, 0));
+    *h1 = widen(_mm512_maskz_extracti64x4_epi64(__mmask8(0xF), both, 1));
+    return both;
+}
+
+// hi and lo of 32 consecutive floats x0 (the first 16) and x1, as 32 bf16 each in that order
 inline void split32(__m512 x0, __m512 x1, __m512i* hi, __m512i* lo) {
-    const __m512 h0 = round_bf16(x0), h1 = round_bf16(x1);
-    *hi = __m512i(_mm512_cvtne2ps_pbh(h1, h0));
+    __m512 h0, h1;
+    *hi = round_bf16(x0, x1, &h0, &h1);
     *lo = __m512i(_mm512_cvtne2ps_pbh(_mm512_sub_ps(x1, h1), _mm512_sub_ps(x0, h0)));
 }
 
 // hi and lo of row p (x0) and row p + 1 (x1) of B, interleaved as the tile unit reads pairs:
-// 32-bit lane j holds [p][j] in its low half and [p + 1][j] in its high half (a bf16 float has
-// zeros in its low half, so hi's pair is one shift and one or)
+// 16-bit lane 2 j holds [p][j], lane 2 j + 1 holds [p + 1][j]
 inline void split_pair(__m512 x0, __m512 x1, __m512i* hi, __m512i* lo) {
-    const __m512 h0 = round_bf16(x0), h1 = round_bf16(x1);
-    *hi = _mm512_or_si512(_mm512_castps_si512(h1), _mm512_maskz_srli_epi32(kAll, _mm512_castps_si512(h0), 16));
-    // lo of row p in 16-bit lanes 0-15, of row p + 1 in 16-31, then interleaved
-    const __m512i rows = __m512i(_mm512_cvtne2ps_pbh(_mm512_sub_ps(x1, h1), _mm512_sub_ps(x0, h0)));
     const __m512i order = _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8,
                                            23, 7, 22, 6, 21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
-    *lo = _mm512_permutexvar_epi16(order, rows);
+    __m512 h0, h1;
+    *hi = _mm512_permutexvar_epi16(order, round_bf16(x0, x1, &h0, &h1));
+    *lo = _mm512_permutexvar_epi16(order, __m512i(_mm512_cvtne2ps_pbh(_mm512_sub_ps(x1, h1), _mm512_sub_ps(x0, h0))));
 }
 
 // the split operands of C's rows [i0, i0 + m) x columns [j0, j0 + n), one part of a product;
