@@ -85,18 +85,20 @@ struct SplitOperands {
     uint16_t* b_lo;
 };
 
-// r[i] = A(i0 + i, p0 .. p0 + 15), zero past A's edges
-void load_a16(const GemmArgs& g, int i0, int p0, __m512 r[16]) {
-    if (g.a_cs == 1) {
-        const __mmask16 cols = first_lanes(g.k - p0);
-        for (int i = 0; i < 16; ++i)
-            r[i] = i0 + i < g.m ? _mm512_maskz_loadu_ps(cols, g.a + size_t(i0 + i) * g.a_rs + p0)
-                                : _mm512_setzero_ps();
+// r[v] = lanes of x[(row0 + v) * stride + col0 ...] for v < count, zero for the others (the
+// address of a row past the count is never formed)
+void load16(const float* x, int row0, int stride, int col0, int count, __mmask16 lanes, __m512 r[16]) {
+    for (int v = 0; v < 16; ++v)
+        r[v] = v < count ? _mm512_maskz_loadu_ps(lanes, x + size_t(row0 + v) * stride + col0) : _mm512_setzero_ps();
+}
+
+// r[v] = X(r0 + v, c0 .. c0 + 15) of the (rows x cols) matrix X, element (i, j) at
+// x[i * rs + j * cs] with rs or cs = 1; zero past X's edges
+void load_rows16(const float* x, int rs, int cs, int rows, int cols, int r0, int c0, __m512 r[16]) {
+    if (cs == 1) {
+        load16(x, r0, rs, c0, rows - r0, first_lanes(cols - c0), r);
     } else {
-        const __mmask16 rows = first_lanes(g.m - i0);
-        for (int q = 0; q < 16; ++q)
-            r[q] = p0 + q < g.k ? _mm512_maskz_loadu_ps(rows, g.a + size_t(p0 + q) * g.a_cs + i0)
-                                : _mm512_setzero_ps();
+        load16(x, c0, cs, r0, cols - c0, first_lanes(rows - r0), r);
         transpose16(r);
     }
 }
@@ -106,8 +108,8 @@ void split_a(const GemmArgs& g, const SplitOperands& s) {
     for (int r0 = 0; r0 < s.mp; r0 += 16)
         for (int p0 = 0; p0 < s.kp; p0 += 32) {
             __m512 first[16], second[16];   // rows r0 .. r0 + 15 at p0 .. p0 + 15, p0 + 16 ..
-            load_a16(g, s.i0 + r0, p0, first);
-            load_a16(g, s.i0 + r0, p0 + 16, second);
+            load_rows16(g.a, g.a_rs, g.a_cs, g.m, g.k, s.i0 + r0, p0, first);
+            load_rows16(g.a, g.a_rs, g.a_cs, g.m, g.k, s.i0 + r0, p0 + 16, second);
             for (int r = 0; r < 16; ++r) {
                 __m512i hi, lo;
                 split32(first[r], second[r], &hi, &lo);
@@ -123,19 +125,8 @@ void split_b(const GemmArgs& g, const SplitOperands& s) {
     for (int c0 = 0; c0 < s.np; c0 += 16) {
         const int j0 = s.j0 + c0;
         for (int p0 = 0; p0 < s.kp; p0 += 16) {
-            __m512 r[16];   // r[q] lane j = B(p0 + q, j0 + j), zero past B's edges
-            if (g.b_cs == 1) {
-                const __mmask16 cols = first_lanes(g.n - j0);
-                for (int q = 0; q < 16; ++q)
-                    r[q] = p0 + q < g.k ? _mm512_maskz_loadu_ps(cols, g.b + size_t(p0 + q) * g.b_rs + j0)
-                                        : _mm512_setzero_ps();
-            } else {
-                const __mmask16 ks = first_lanes(g.k - p0);
-                for (int j = 0; j < 16; ++j)
-                    r[j] = j0 + j < g.n ? _mm512_maskz_loadu_ps(ks, g.b + size_t(j0 + j) * g.b_cs + p0)
-                                        : _mm512_setzero_ps();
-                transpose16(r);
-            }
+            __m512 r[16];   // r[q] = B(p0 + q, j0 .. j0 + 15)
+            load_rows16(g.b, g.b_rs, g.b_cs, g.k, g.n, p0, j0, r);
             for (int q = 0; q < 16; q += 2) {
                 __m512i hi, lo;
                 split_pair(r[q], r[q + 1], &hi, &lo);
@@ -162,8 +153,20 @@ void configure_tiles() {
     _tile_loadconfig(&config);
 }
 
-// C tile (ti, tj) from its sums in buf (16 x 16): C + sum when accumulating, then the epilogue
-void finish_tile(const GemmArgs& g, int ti, int tj, const float* buf) {
+// buf (16 x 16) = the sums in tile t, 0-3 (the tile number must be a literal in the instruction)
+void store_sums(int t, float* buf) {
+    switch (t) {
+        case 0: _tile_stored(0, buf, 64); break;
+        case 1: _tile_stored(1, buf, 64); break;
+        case 2: _tile_stored(2, buf, 64); break;
+        default: _tile_stored(3, buf, 64); break;
+    }
+}
+
+// C tile (ti, tj) from the sums in tile t (through buf): C + sum when accumulating, then the
+// epilogue
+void finish_tile(const GemmArgs& g, int t, int ti, int tj, float* buf) {
+    store_sums(t, buf);
     TileEpilogue ep;
     const bool finishing = tile_epilogue(g, ti, tj, true, true, &ep);
     const __mmask16 mask = first_lanes(g.n - tj);
@@ -176,12 +179,32 @@ void finish_tile(const GemmArgs& g, int ti, int tj, const float* buf) {
     }
 }
 
+// tiles 4, 5 = rows 0-15 and 16-31 of a block's split A at a (row stride kp bf16), one k step
+inline void load_a_tiles(const uint16_t* a, int kp) {
+    _tile_loadd(4, a, kp * 2);
+    _tile_loadd(5, a + 16 * kp, kp * 2);
+}
+
+// tiles 6, 7 = columns 0-15 and 16-31 of a block's split B at b (row stride in bytes), one k step
+inline void load_b_tiles(const uint16_t* b, int stride) {
+    _tile_loadd(6, b, stride);
+    _tile_loadd(7, b + 32, stride);
+}
+
+// the block's sums (tiles 0-3) += the 2 x 2 products of tiles 4, 5 and 6, 7
+inline void block_products() {
+    _tile_dpbf16ps(0, 4, 6);
+    _tile_dpbf16ps(1, 4, 7);
+    _tile_dpbf16ps(2, 5, 6);
+    _tile_dpbf16ps(3, 5, 7);
+}
+
 // the part's 32 x 32 blocks of C, column block major (the B columns of a block stay in L1 while
 // the row blocks pass)
 void compute_blocks(const GemmArgs& g, const SplitOperands& s) {
     configure_tiles();
     const int row_blocks = s.mp / kBlock, blocks = row_blocks * (s.np / kBlock);
-    const int a_stride = s.kp * 2, b_stride = s.np * 4;   // bytes between tile rows
+    const int b_stride = s.np * 4;   // bytes between B tile rows
     alignas(64) float buf[16 * 16];
     for (int block = 0; block < blocks; ++block) {
         const int r0 = block % row_blocks * kBlock, c0 = block / row_blocks * kBlock;
@@ -193,48 +216,21 @@ void compute_blocks(const GemmArgs& g, const SplitOperands& s) {
         const uint16_t* a_lo = s.a_lo + size_t(r0) * s.kp;
         for (int p0 = 0; p0 < s.kp; p0 += kStep) {
             const size_t b_at = (size_t(p0) / 2 * s.np + c0) * 2;
-            _tile_loadd(4, a_hi + p0, a_stride);
-            _tile_loadd(5, a_hi + 16 * s.kp + p0, a_stride);
-            _tile_loadd(6, s.b_hi + b_at, b_stride);
-            _tile_loadd(7, s.b_hi + b_at + 32, b_stride);
-            _tile_dpbf16ps(0, 4, 6);
-            _tile_dpbf16ps(1, 4, 7);
-            _tile_dpbf16ps(2, 5, 6);
-            _tile_dpbf16ps(3, 5, 7);
-            _tile_loadd(6, s.b_lo + b_at, b_stride);
-            _tile_loadd(7, s.b_lo + b_at + 32, b_stride);
-            _tile_dpbf16ps(0, 4, 6);
-            _tile_dpbf16ps(1, 4, 7);
-            _tile_dpbf16ps(2, 5, 6);
-            _tile_dpbf16ps(3, 5, 7);
-            _tile_loadd(4, a_lo + p0, a_stride);
-            _tile_loadd(5, a_lo + 16 * s.kp + p0, a_stride);
-            _tile_loadd(6, s.b_hi + b_at, b_stride);
-            _tile_loadd(7, s.b_hi + b_at + 32, b_stride);
-            _tile_dpbf16ps(0, 4, 6);
-            _tile_dpbf16ps(1, 4, 7);
-            _tile_dpbf16ps(2, 5, 6);
-            _tile_dpbf16ps(3, 5, 7);
+            load_a_tiles(a_hi + p0, s.kp);
+            load_b_tiles(s.b_hi + b_at, b_stride);
+            block_products();   // hi hi
+            load_b_tiles(s.b_lo + b_at, b_stride);
+            block_products();   // hi lo
+            load_a_tiles(a_lo + p0, s.kp);
+            load_b_tiles(s.b_hi + b_at, b_stride);
+            block_products();   // lo hi
         }
-        // the tile numbers are immediates, so one store per tile
         const int i0 = s.i0 + r0, j0 = s.j0 + c0;
         const bool lower = r0 + 16 < s.m, right = c0 + 16 < s.n;
-        if (r0 < s.m && c0 < s.n) {
-            _tile_stored(0, buf, 64);
-            finish_tile(g, i0, j0, buf);
-        }
-        if (r0 < s.m && right) {
-            _tile_stored(1, buf, 64);
-            finish_tile(g, i0, j0 + 16, buf);
-        }
-        if (lower && c0 < s.n) {
-            _tile_stored(2, buf, 64);
-            finish_tile(g, i0 + 16, j0, buf);
-        }
-        if (lower && right) {
-            _tile_stored(3, buf, 64);
-            finish_tile(g, i0 + 16, j0 + 16, buf);
-        }
+        if (r0 < s.m && c0 < s.n) finish_tile(g, 0, i0, j0, buf);
+        if (r0 < s.m && right) finish_tile(g, 1, i0, j0 + 16, buf);
+        if (lower && c0 < s.n) finish_tile(g, 2, i0 + 16, j0, buf);
+        if (lower && right) finish_tile(g, 3, i0 + 16, j0 + 16, buf);
     }
     _tile_release();
 }
@@ -289,14 +285,7 @@ bool gemm_amx_permitted() {
 }
 
 void gemm_amx_bf16x3(const GemmArgs& g) {
-    if (g.m <= 0 || g.n <= 0) return;
-    if (g.k <= 0) {
-        if (!g.accumulate)
-            for (int i = 0; i < g.m; ++i)
-                for (int j = 0; j < g.n; ++j) g.c[size_t(i) * g.ldc + j] = 0.0f;
-        finish_stored(g, 0, g.m, 0, g.n, true, true);
-        return;
-    }
+    if (finish_empty(g)) return;
     if (g.threads <= 1) {
         run_part(g, 0, 1);
         return;

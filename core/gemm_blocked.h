@@ -94,6 +94,18 @@ void finish_stored(const GemmArgs& g, int i0, int mr, int j0, int nr, bool first
     }
 }
 
+// an empty product (m, n or k <= 0) done: C zeroed unless accumulating, then the epilogue (k = 0);
+// false when there is a product to compute
+bool finish_empty(const GemmArgs& g) {
+    if (g.m <= 0 || g.n <= 0) return true;
+    if (g.k > 0) return false;
+    if (!g.accumulate)
+        for (int i = 0; i < g.m; ++i)
+            for (int j = 0; j < g.n; ++j) g.c[size_t(i) * g.ldc + j] = 0.0f;
+    finish_stored(g, 0, g.m, 0, g.n, true, true);
+    return true;
+}
+
 // C tile (rows of one chunk x NR columns of one panel); b (k x nr) is the panel's B, row stride b_rs
 template <class Kernel, ALayout L>
 void compute_tile(const GemmArgs& g, const TileGrid& t, int tile, const float* b, int b_rs) {
@@ -189,14 +201,7 @@ void run_tiles(const GemmArgs& g, const TileGrid& t) {
 template <class Kernel>
 void gemm_blocked(const GemmArgs& g) {
     constexpr int MR = Kernel::MR, NR = Kernel::NR;
-    if (g.m <= 0 || g.n <= 0) return;
-    if (g.k <= 0) {
-        if (!g.accumulate)
-            for (int i = 0; i < g.m; ++i)
-                for (int j = 0; j < g.n; ++j) g.c[size_t(i) * g.ldc + j] = 0.0f;
-        finish_stored(g, 0, g.m, 0, g.n, true, true);
-        return;
-    }
+    if (finish_empty(g)) return;
     TileGrid t;
     t.n_panels = (g.n + NR - 1) / NR;
     const int m_panels = (g.m + MR - 1) / MR;
