@@ -154,7 +154,8 @@ int main() {
             "low-actor-lr = -inf", "high-gamma = 1e309", "high-gamma = 1.0000001",
             "low-hidden = 4097", "low-buffer = 1073741825", "threads = 0", "psi = 1e309",
             "epsilon = NaN", "gp-ard = 2", "method = HIDI", "env = NoSuchTask",
-            "stochastic = inf", "low-batch", "= 5", "low-batch = 1 2", "low-batch = 0x10"};
+            "stochastic = inf", "low-batch", "= 5", "low-batch = 1 2", "low-batch = 0x10",
+            "matmul-precision = medium", "matmul-precision = HIGH"};
         for (const char* line : rejected) {
             std::string error;
             CHECK(!parse_checked(join_lines(lines) + line + "\n", &total, &error));
@@ -162,7 +163,8 @@ int main() {
         }
         const char* const accepted[] = {"steps = 1099511627776", "seed = 18446744073709551615",
                                         "low-actor-lr = 1e-8", "high-gamma = 0", "low-hidden = 4096",
-                                        "--threads = 256", "  psi=1e6  # top", "gp-ard = 1\r"};
+                                        "--threads = 256", "  psi=1e6  # top", "gp-ard = 1\r",
+                                        "matmul-precision = high"};
         for (const char* line : accepted) CHECK(parse_checked(join_lines(lines) + line + "\n", &total, nullptr));
     }
 
