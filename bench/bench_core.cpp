@@ -5,7 +5,7 @@
 // have it): the core's multiply-add ceiling, to set the products' rates against (the AVX2
 // kernels' ceiling is half of it: the same two FMA ports, half the lanes); amx_peak_bf16 (on
 // CPUs and Linux kernels that allow it): the AMX tile unit's ceiling on bf16 products with float
-// sums, which no product uses yet (float32 throughout), measured to size that lever.
+// sums, the ceiling of the opt-in amx_bf16x3 family (three such products per float product).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -19,8 +19,6 @@
 #include <immintrin.h>
 #endif
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
-#include <sys/syscall.h>
-#include <unistd.h>
 #define HIDI_BENCH_AMX 1
 #endif
 
@@ -117,13 +115,6 @@ struct alignas(64) AmxTileConfig {
 alignas(64) uint16_t amx_operands[4][16 * 32];   // bf16, set to 1.0 when registered
 alignas(64) float amx_sums[16 * 16];
 
-// whether Linux lets this process use the AMX tile data (asked once: ARCH_REQ_XCOMP_PERM for
-// XFEATURE_XTILEDATA)
-bool amx_permitted() {
-    static const bool permitted = syscall(SYS_arch_prctl, 0x1023, 18) == 0;
-    return permitted;
-}
-
 __attribute__((target("amx-tile,amx-bf16"))) void amx_tile_products() {
     AmxTileConfig config{};
     config.palette = 1;
@@ -168,7 +159,8 @@ void add_core_benches(std::vector<Benchmark>& out) {
     if (gemm_kernel_supported("avx512")) out.push_back({"fma_peak_avx512", fma_peak_avx512});
 #endif
 #if HIDI_BENCH_AMX
-    if (__builtin_cpu_supports("amx-bf16") && amx_permitted()) {
+    // where the amx_bf16x3 family runs: the CPU has AMX and Linux granted the tile state
+    if (gemm_kernel_supported("amx_bf16x3")) {
         for (auto& tile : amx_operands)
             for (uint16_t& x : tile) x = 0x3F80;   // bf16 1.0
         out.push_back({"amx_peak_bf16", amx_peak_bf16});

@@ -21,6 +21,21 @@
 // products, each term within 3 * 2^-16 of |a b| instead of float32's 2^-24 (see
 // core/gemm_amx.cpp). It keeps the same determinism: each element computed the same way
 // whatever the shape, layout or thread count.
+//
+// A one-column product (n = 1) runs vectorised over the rows of C, each element computed as above.
+//
+// The overloads with a GemmEpilogue also add a bias and apply a ReLU, a gate or a scale to each element
+// in registers, before it is stored, instead of separate passes over C; an element gets the bits
+// it would get from the plain product into a C holding the bias (accumulate = true), followed by
+// the elementwise pass:
+//
+//   GemmEpilogue layer{b, nullptr, true};            // b: one bias per row of C, then the ReLU
+//   gemm_nn(out, B, in, W, in, x_t, ldx, y_t, ldy, false, layer);   // y_t = relu(W x_t + b)
+//   GemmEpilogue relu_backward{nullptr, nullptr, false, h_t, ld};
+//   gemm_tn(in, B, out, W, in, dz_t, ld, dx_t, ld, false, relu_backward);
+//       // dx_t = W^T dz_t where h_t > 0, else 0
+//   GemmEpilogue slope_backward; slope_backward.scale = d_t; slope_backward.ld_scale = ld;
+//   gemm_tn(in, B, out, W, in, dz_t, ld, dx_t, ld, false, slope_backward);   // dx_t = (W^T dz_t) * d_t
 #pragma once
 
 // the largest k block: a product with k <= this sums each element in one chain from zero (so a

@@ -1,7 +1,8 @@
 // The AVX-512 pieces that both AVX-512-class kernel files (core/gemm_avx512.cpp,
 // core/gemm_amx.cpp) use: lane masks, the epilogue of one vector of a tile, and the 16 x 16
-// transpose. Include it after core/gemm_blocked.h and after the file's target pragma, so it is
-// compiled for the file's instruction set; everything here has internal linkage.
+// transpose (it brings core/gemm_blocked.h, for TileEpilogue). Include it after the file's
+// target pragma, so it is compiled for the file's instruction set; everything here has internal
+// linkage.
 #pragma once
 #include <immintrin.h>
 

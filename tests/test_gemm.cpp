@@ -2,8 +2,9 @@
 // with padded leading dimensions and accumulation. Within a family every element must come out
 // with the same bits however the product is cut: a block of rows and columns computed alone
 // (m = 1, 2, 13 or 128, any n, any offset, padded or not) equals the same block of the whole
-// product, 1 and 2 threads agree, and so do the nn, nt and tn forms of one product. The epilogues (bias, ReLU, gate, scale) give the bits of the
-// plain product followed by the elementwise pass.
+// product, 1 and 2 threads agree, and so do the nn, nt and tn forms of one product. The
+// epilogues (bias, ReLU, gate, scale) give the bits of the plain product followed by the
+// elementwise pass.
 #include "core/gemm.h"
 #include "core/rng.h"
 #include "tests/check.h"
