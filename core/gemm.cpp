@@ -33,6 +33,31 @@ GemmKernel& active_kernel() {
     return kernel;
 }
 
+// The AMX family's smallest product: narrower or shorter ones run the AVX-512 family, which is
+// faster at them. Its tiles pad m and n to 32 and k to 32, and it splits the operands on every
+// call. Measured with one thread (AVX-512 time / AMX time, m x n x k): 300 x 1 x 300 0.28,
+// 8 x 128 x 300 0.29, 300 x 32 x 300 0.96, 300 x 128 x 16 0.88; from 300 x 64 x 300 1.30,
+// 64 x 128 x 300 1.22, 300 x 128 x 24 1.17.
+constexpr int kAmxMinRowsCols = 64;
+constexpr int kAmxMinDepth = 24;
+
+// the family that computes a product of this shape
+GemmKernel kernel_for(int m, int n, int k) {
+    const GemmKernel kernel = active_kernel();
+    if (kernel == GemmKernel::amx_bf16x3 && (m < kAmxMinRowsCols || n < kAmxMinRowsCols || k < kAmxMinDepth))
+        return GemmKernel::avx512;
+    return kernel;
+}
+
+const char* family_name(GemmKernel kernel) {
+    switch (kernel) {
+        case GemmKernel::avx512: return "avx512";
+        case GemmKernel::avx2: return "avx2";
+        case GemmKernel::amx_bf16x3: return "amx_bf16x3";
+        default: return "portable";
+    }
+}
+
 // columns of a packed B panel (the register tile's NR) of a kernel family
 int panel_width(GemmKernel kernel) {
     switch (kernel) {
@@ -58,7 +83,7 @@ int threads_for(int m, int n, int k) {
 }
 
 void run(GemmArgs g) {
-    const GemmKernel kernel = active_kernel();
+    const GemmKernel kernel = kernel_for(g.m, g.n, g.k);
     g.threads = threads_for(g.m, g.n, g.k);
     // the pack workspace grows to the largest need seen by this thread, then is reused: one
     // (k x NR) panel when serial, every panel of B when threaded; it starts on a cache line, so
@@ -118,14 +143,9 @@ void gemm_tn(int m, int n, int k, const float* A, int lda, const float* B, int l
     run(GemmArgs{m, n, k, A, 1, lda, B, ldb, 1, C, ldc, accumulate, nullptr, 1, &epilogue});
 }
 
-const char* gemm_kernel_name() {
-    switch (active_kernel()) {
-        case GemmKernel::avx512: return "avx512";
-        case GemmKernel::avx2: return "avx2";
-        case GemmKernel::amx_bf16x3: return "amx_bf16x3";
-        default: return "portable";
-    }
-}
+const char* gemm_kernel_name() { return family_name(active_kernel()); }
+
+const char* gemm_kernel_name_for(int m, int n, int k) { return family_name(kernel_for(m, n, k)); }
 
 namespace {
 

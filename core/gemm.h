@@ -17,10 +17,14 @@
 //
 // One more family is never picked by default, only by gemm_force_kernel: "amx_bf16x3" runs the
 // products on the AMX tile unit with each operand split into two bfloat16 numbers (about 16
-// bits of it), 1.4-1.9x faster than AVX-512 at 300-wide layers and 2-10x slower on one-column
-// products, each term within 3 * 2^-16 of |a b| instead of float32's 2^-24 (see
-// core/gemm_amx.cpp). It keeps the same determinism: each element computed the same way
-// whatever the shape, layout or thread count.
+// bits of it), 1.4-1.9x faster than AVX-512 at 300-wide layers, each term within 3 * 2^-16 of
+// |a b| instead of float32's 2^-24 (see core/gemm_amx.cpp). The tile unit is slower at small
+// products (3.5x at one column, at an 8-unit layer's output), so a product with m or n under 64
+// or k under 24 runs the AVX-512 family instead, with its bits; gemm_kernel_name_for says which.
+// Within each product the same determinism holds: each element computed the same way whatever
+// the layout or thread count, and, among the products the tile unit runs, whatever the shape. A
+// row computed alone (m = 1) has AVX-512 bits, not the bits of the same row in a batch of 64 or
+// more.
 //
 // A one-column product (n = 1) runs vectorised over the rows of C, each element computed as above.
 //
@@ -77,6 +81,9 @@ void gemm_tn_ref(int m, int n, int k, const float* A, int lda, const float* B, i
 
 // which kernel family gemm_* uses: "avx512", "avx2", "portable" or "amx_bf16x3"
 const char* gemm_kernel_name();
+// the family that computes a product of m x n x k: gemm_kernel_name(), except that under
+// "amx_bf16x3" the small products run "avx512"
+const char* gemm_kernel_name_for(int m, int n, int k);
 // whether this CPU can run a kernel family ("avx512", "avx2", "portable"; "amx_bf16x3" where the
 // CPU has AMX and Linux grants it)
 bool gemm_kernel_supported(const char* name);

@@ -33,7 +33,8 @@ bool cpu_has_avx512() {
     return has;
 }
 
-bool gemm_family_is_avx512() { return std::strcmp(gemm_kernel_name(), "avx512") == 0; }
+// whether gemm computes y's one row (1 x out x in) with the AVX-512 family, as the kernel below does
+bool gemm_row_is_avx512(int in, int out) { return std::strcmp(gemm_kernel_name_for(1, out, in), "avx512") == 0; }
 
 // lanes [0, count) set, count in [1, 16]
 AVX512_TARGET __mmask16 first_lanes(int count) {
@@ -145,7 +146,7 @@ void packed_linear_forward(const float* x, const float* Wt, int ldw, const float
                            int out, float* y) {
     if (B <= 0) return;
 #ifdef PACKED_LINEAR_AVX512
-    if (B == 1 && in <= kOneBlockMaxIn && gemm_family_is_avx512()) {
+    if (B == 1 && in <= kOneBlockMaxIn && gemm_row_is_avx512(in, out)) {
         gemv_avx512(x, Wt, ldw, b, in, out, y);
         return;
     }

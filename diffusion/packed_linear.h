@@ -4,10 +4,11 @@
 //
 // Every row of y has the bits linear_forward gives it (with the gemm kernel family in use,
 // core/gemm.h): the sum over the inputs in increasing order, one multiply-add per term from
-// zero, then added to the bias. One batch-1 row with the AVX-512 family and in <= kGemmKBlockMax
-// (one k block of gemm, core/gemm.h) runs a dedicated kernel, 16 outputs per register and up to 256
-// outputs per pass over the inputs; every other call is gemm_nn on the transposed weights (read
-// in place: no pack buffer, so no allocation).
+// zero, then added to the bias. One batch-1 row that gemm computes with the AVX-512 family (as
+// gemm_kernel_name_for says; under "amx_bf16x3" too), with in <= kGemmKBlockMax (one k block of
+// gemm, core/gemm.h), runs a dedicated kernel, 16 outputs per register and up to 256 outputs per
+// pass over the inputs; every other call is gemm_nn on the transposed weights (read in place: no
+// pack buffer, so no allocation).
 //
 //   std::vector<float> wt(size_t(in) * out);
 //   transpose_weights(W, out, in, wt.data(), out);                       // once per weight change

@@ -7,6 +7,7 @@
 // differentiable one, at batch 1 and as rows of batch 128 of the full-size network, and
 // prepare + sample_prepared against sample. Packing, forwards and samples allocate nothing.
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "core/gemm.h"
@@ -67,7 +68,14 @@ void linear_matches(const char* family, Rng* rng) {
             linear_forward(x.data(), W.data(), b.data(), B, in, out, want.data());
             packed_linear_forward(x.data(), wt.data(), out, b.data(), B, in, out, got.data());
             CHECK(same_bits(got.data(), want.data(), want.size()));
-            // the last row alone, as a batch-1 call computes it
+            // the last row alone, as a batch-1 call computes it: with the bits of the family gemm
+            // runs one row with (under amx_bf16x3, avx512's)
+            const char* row_family = gemm_kernel_name_for(1, out, in);
+            if (std::strcmp(row_family, gemm_kernel_name_for(B, out, in)) != 0) {
+                CHECK(gemm_force_kernel(row_family));
+                linear_forward(x.data(), W.data(), b.data(), B, in, out, want.data());
+                CHECK(gemm_force_kernel(family));
+            }
             packed_linear_forward(x.data() + size_t(B - 1) * in, wt.data(), out, b.data(), 1, in, out, got.data());
             CHECK(same_bits(got.data(), want.data() + size_t(B - 1) * out, size_t(out)));
         }

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #ifdef _OPENMP
@@ -127,15 +128,27 @@ void check_forms_agree(int m, int n, int k, Rng& rng) {
     }
 }
 
-// every block equals the same block of the whole product, bit for bit; returns the blocks checked
+// every block equals the same block of the whole product, bit for bit, computed by the family
+// that runs the block's shape (under amx_bf16x3 the small blocks run avx512); returns the blocks
+// checked
 int check_blocks(const Form& f, int k, Rng& rng) {
     const int full_m = 128, full_n = 300;
     const Problem p = make_problem(full_m, full_n, k, rng);
+    const std::string family = gemm_kernel_name();
     int blocks = 0;
     for (const bool accumulate : {false, true}) {
         const std::vector<float> whole = run_block(f, p, 0, full_m, 0, full_n, 0, accumulate);
-        for (const int m : {1, 2, 13, 128})
-            for (const int n : {1, 8, 17, 33, 300}) {
+        std::vector<float> whole_by_other;   // by the other family small blocks run, if any
+        for (const int m : {1, 2, 13, 64, 100, 128})
+            for (const int n : {1, 8, 17, 33, 64, 77, 300}) {
+                const char* block_family = gemm_kernel_name_for(m, n, k);
+                const bool other = family != block_family;
+                if (other && whole_by_other.empty()) {
+                    CHECK(gemm_force_kernel(block_family));
+                    whole_by_other = run_block(f, p, 0, full_m, 0, full_n, 0, accumulate);
+                    CHECK(gemm_force_kernel(family.c_str()));
+                }
+                const std::vector<float>& reference = other ? whole_by_other : whole;
                 // a block at the origin and one away from it (unless it is the whole product), each
                 // with and without padding
                 const int offsets[2][2] = {{0, 0}, {(full_m - m) * 5 / 7, (full_n - n) * 3 / 4}};
@@ -145,7 +158,7 @@ int check_blocks(const Form& f, int k, Rng& rng) {
                         const int i0 = offsets[o][0], j0 = offsets[o][1];
                         const std::vector<float> block = run_block(f, p, i0, m, j0, n, pad, accumulate);
                         for (int i = 0; i < m; ++i)
-                            CHECK(std::memcmp(&block[size_t(i) * n], &whole[size_t(i0 + i) * full_n + j0],
+                            CHECK(std::memcmp(&block[size_t(i) * n], &reference[size_t(i0 + i) * full_n + j0],
                                               size_t(n) * sizeof(float)) == 0);
                         ++blocks;
                     }
@@ -237,6 +250,14 @@ int main() {
             continue;
         }
         CHECK(std::strcmp(gemm_kernel_name(), kernel) == 0);
+        // the family each shape runs: the forced one, but amx_bf16x3 leaves the small ones to avx512
+        const bool amx = std::strcmp(kernel, "amx_bf16x3") == 0;
+        const int shapes[][3] = {{1, 300, 300}, {300, 1, 300}, {8, 128, 300}, {300, 63, 300},
+                                 {300, 128, 23}, {64, 64, 24}, {128, 300, 300}};
+        for (const auto& s : shapes) {
+            const bool small = s[0] < 64 || s[1] < 64 || s[2] < 24;
+            CHECK(std::strcmp(gemm_kernel_name_for(s[0], s[1], s[2]), amx && small ? "avx512" : kernel) == 0);
+        }
         Rng rng(1);
         int cases = 0;
         for (const Form& f : kForms)
