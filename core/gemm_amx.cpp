@@ -154,30 +154,36 @@ void configure_tiles() {
     _tile_loadconfig(&config);
 }
 
-// buf (16 x 16) = the sums in tile t, 0-3 (the tile number must be a literal in the instruction)
-void store_sums(int t, float* buf) {
-    switch (t) {
-        case 0: _tile_stored(0, buf, 64); break;
-        case 1: _tile_stored(1, buf, 64); break;
-        case 2: _tile_stored(2, buf, 64); break;
-        default: _tile_stored(3, buf, 64); break;
-    }
+// sums[t] (16 x 16 each) = the float sums in tiles 0-3 (tile numbers must be literals)
+void store_sums(float (*sums)[256]) {
+    _tile_stored(0, sums[0], 64);
+    _tile_stored(1, sums[1], 64);
+    _tile_stored(2, sums[2], 64);
+    _tile_stored(3, sums[3], 64);
 }
 
-// C tile (ti, tj) from the sums in tile t (through buf): C + sum when accumulating, then the
-// epilogue
-void finish_tile(const GemmArgs& g, int t, int ti, int tj, float* buf) {
-    store_sums(t, buf);
+// C tile (ti, tj) from its sums (16 x 16): C + sum when accumulating, then the epilogue
+void finish_tile(const GemmArgs& g, const float* sum, int ti, int tj) {
     TileEpilogue ep;
     const bool finishing = tile_epilogue(g, ti, tj, true, true, &ep);
     const __mmask16 mask = first_lanes(g.n - tj);
     for (int r = 0; r < 16 && ti + r < g.m; ++r) {
         float* c = g.c + size_t(ti + r) * g.ldc + tj;
-        __m512 out = _mm512_load_ps(buf + 16 * r);
+        __m512 out = _mm512_load_ps(sum + 16 * r);
         if (g.accumulate) out = _mm512_add_ps(_mm512_maskz_loadu_ps(mask, c), out);
         if (finishing) out = finish(ep, r, 0, mask, out);
         _mm512_mask_storeu_ps(c, mask, out);
     }
+}
+
+// the part's 32 x 32 block of C at rows r0, columns c0 (of the part) from its four tiles' sums
+void finish_block(const GemmArgs& g, const SplitOperands& s, int r0, int c0, float (*sums)[256]) {
+    const int i0 = s.i0 + r0, j0 = s.j0 + c0;
+    const bool lower = r0 + 16 < s.m, right = c0 + 16 < s.n;
+    if (r0 < s.m && c0 < s.n) finish_tile(g, sums[0], i0, j0);
+    if (r0 < s.m && right) finish_tile(g, sums[1], i0, j0 + 16);
+    if (lower && c0 < s.n) finish_tile(g, sums[2], i0 + 16, j0);
+    if (lower && right) finish_tile(g, sums[3], i0 + 16, j0 + 16);
 }
 
 // tiles 4, 5 = rows 0-15 and 16-31 of a block's split A at a (row stride kp bf16), one k step
@@ -201,12 +207,13 @@ inline void block_products() {
 }
 
 // the part's 32 x 32 blocks of C, column block major (the B columns of a block stay in L1 while
-// the row blocks pass)
+// the row blocks pass). A block's sums are stored to a buffer and finished after the next
+// block's tile products, when the stores have long completed: reading them back at once stalls.
 void compute_blocks(const GemmArgs& g, const SplitOperands& s) {
     configure_tiles();
     const int row_blocks = s.mp / kBlock, blocks = row_blocks * (s.np / kBlock);
     const int b_stride = s.np * 4;   // bytes between B tile rows
-    alignas(64) float buf[16 * 16];
+    alignas(64) float sums[4][256];   // the previous block's sums
     for (int block = 0; block < blocks; ++block) {
         const int r0 = block % row_blocks * kBlock, c0 = block / row_blocks * kBlock;
         _tile_zero(0);
@@ -226,13 +233,14 @@ void compute_blocks(const GemmArgs& g, const SplitOperands& s) {
             load_b_tiles(s.b_hi + b_at, b_stride);
             block_products();   // lo hi
         }
-        const int i0 = s.i0 + r0, j0 = s.j0 + c0;
-        const bool lower = r0 + 16 < s.m, right = c0 + 16 < s.n;
-        if (r0 < s.m && c0 < s.n) finish_tile(g, 0, i0, j0, buf);
-        if (r0 < s.m && right) finish_tile(g, 1, i0, j0 + 16, buf);
-        if (lower && c0 < s.n) finish_tile(g, 2, i0 + 16, j0, buf);
-        if (lower && right) finish_tile(g, 3, i0 + 16, j0 + 16, buf);
+        if (block > 0) {
+            const int prev = block - 1;
+            finish_block(g, s, prev % row_blocks * kBlock, prev / row_blocks * kBlock, sums);
+        }
+        store_sums(sums);
     }
+    const int last = blocks - 1;
+    finish_block(g, s, last % row_blocks * kBlock, last / row_blocks * kBlock, sums);
     _tile_release();
 }
 
