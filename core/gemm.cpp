@@ -34,8 +34,8 @@ GemmKernel& active_kernel() {
 }
 
 // The AMX family's smallest product: narrower or shorter ones run the AVX-512 family, which is
-// faster at them. Its tiles pad m and n to 32 and k to 32, and it splits the operands on every
-// call. Measured with one thread (AVX-512 time / AMX time, m x n x k): 300 x 1 x 300 0.28,
+// faster at them. Its tiles pad m, n and k to 32, and it splits both operands on every call.
+// Measured with one thread (AVX-512 time / AMX time, m x n x k): 300 x 1 x 300 0.28,
 // 8 x 128 x 300 0.29, 300 x 32 x 300 0.96, 300 x 128 x 16 0.88; from 300 x 64 x 300 1.30,
 // 64 x 128 x 300 1.22, 300 x 128 x 24 1.17.
 constexpr int kAmxMinRowsCols = 64;
