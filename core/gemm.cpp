@@ -58,11 +58,13 @@ const char* family_name(GemmKernel kernel) {
     }
 }
 
-// columns of a packed B panel (the register tile's NR) of a kernel family
+// columns of a packed B panel (the register tile's NR) of a kernel family; 0 for the AMX
+// family, which splits its operands into buffers of its own and needs no pack workspace
 int panel_width(GemmKernel kernel) {
     switch (kernel) {
         case GemmKernel::avx512: return kGemmNrAvx512;
         case GemmKernel::avx2: return kGemmNrAvx2;
+        case GemmKernel::amx_bf16x3: return 0;
         default: return kGemmNrPortable;
     }
 }
@@ -89,8 +91,8 @@ void run(GemmArgs g) {
     // (k x NR) panel when serial, every panel of B when threaded; it starts on a cache line, so
     // the kernels' loads of packed rows never straddle two lines
     thread_local std::vector<float> b_pack;
-    if (g.b_cs != 1 && kernel != GemmKernel::amx_bf16x3) {
-        const int nr = panel_width(kernel);
+    const int nr = panel_width(kernel);
+    if (g.b_cs != 1 && nr > 0) {
         const size_t panels = g.threads > 1 ? size_t((g.n + nr - 1) / nr) : 1;
         const size_t need = panels * nr * size_t(g.k > 0 ? g.k : 0);
         constexpr size_t slack = kGemmPackAlign / sizeof(float);
