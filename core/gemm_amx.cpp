@@ -15,10 +15,11 @@
 // with m, n and k rounded up to 32, the padding zero. C is computed in 32 x 32 blocks (2 x 2
 // float tiles), each summing over all of k in steps of 32; a block's tiles go to a small buffer,
 // and after the next block's products the accumulate and the epilogue are applied from it as
-// the other families apply them (C + sum, then bias, ReLU, gate or scale). Every element is computed the same way whatever m, n, the
-// layouts and the thread count: a block of C computed alone has the same bits as inside the
-// whole product, and nn, nt and tn of the same operands agree bit for bit. (core/gemm.cpp sends
-// this kernel only products of at least 64 x 64 x 24; smaller ones run the AVX-512 family.)
+// the other families apply them (C + sum, then bias, ReLU, gate or scale). Every element is
+// computed the same way whatever m, n, the layouts and the thread count: a block of C computed
+// alone has the same bits as inside the whole product, and nn, nt and tn of the same operands
+// agree bit for bit. (core/gemm.cpp sends this kernel only products of at least 64 x 64 x 24;
+// smaller ones run the AVX-512 family.)
 #if defined(__x86_64__) && defined(__linux__)
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512bf16,fma,avx2,avx,bmi2,amx-tile,amx-bf16")
 #include <immintrin.h>
